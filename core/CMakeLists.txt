@@ -1,0 +1,13 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Core library modules. Dependencies point one way:
+#   base <- strand <- scene <- collide <- sim / scalp <- gi <- sr <- pipeline
+add_subdirectory(base)
+add_subdirectory(strand)
+# The simulator's parameter struct is read by the scene, so it is a module of its own.
+hairsr_module(hairsr_sim_params SOURCES sim/params.cpp PUBLIC_LIBS hairsr_base)
+add_subdirectory(scene)
+foreach(m collide sim scalp gi sr pipeline)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)
+    add_subdirectory(${m})
+  endif()
+endforeach()

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Colliders: solids that hair must stay out of. Each answers a signed distance (negative
+// inside) and its outward gradient at a world point, with a correct answer everywhere, deep
+// inside too, so that a particle that tunnelled is pushed out. Rigidly moving colliders keep
+// their rest-pose geometry and transform the query point (nothing is rebuilt per frame).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/base/transform.h"
+
+namespace hairsr {
+
+class Collider {
+public:
+    virtual ~Collider() = default;
+
+    /// Signed distance in scene units at world point `p` (negative inside) under the current
+    /// transform; writes the outward unit normal (the SDF gradient) to `normal` when non-null.
+    double signedDistance(const Vec3d& p, Vec3d* normal = nullptr) const;
+
+    /// World-from-rest transform for the current time.
+    void setTransform(const RigidTransform& t) { mWorldFromRest = t; mRestFromWorld = t.inverse(); }
+    const RigidTransform& transform() const { return mWorldFromRest; }
+    const std::string& name() const { return mName; }
+    void setName(std::string n) { mName = std::move(n); }
+
+protected:
+    /// Signed distance in the collider's rest frame.
+    virtual double restSignedDistance(const Vec3d& p, Vec3d* normal) const = 0;
+
+private:
+    std::string mName;
+    RigidTransform mWorldFromRest, mRestFromWorld;
+};
+
+}  // namespace hairsr

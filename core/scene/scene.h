@@ -1,0 +1,62 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// A scene: what one bake, simulation or training run works on. This is the in-memory form;
+// io/scene/scene_file.h reads and writes the versioned JSON file (`"hairsr_scene": 1`).
+// Paths here are absolute (the reader resolves them against the scene file's folder).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "core/scene/motion.h"
+#include "core/sim/params.h"
+
+namespace hairsr {
+
+struct MeshSource {
+    std::filesystem::path path;   ///< OBJ, PLY, FBX, glTF, ... (through assimp)
+    std::string object;           ///< object/mesh name inside the file; empty = all meshes
+    bool empty() const { return path.empty(); }
+};
+
+struct GroomSource {
+    std::filesystem::path path;
+    std::string format = "auto";  ///< auto | hair | data | tfx | obj | abc
+    double unitScale = 1.0;       ///< multiplies the file's coordinates into scene units
+};
+
+enum class ColliderShape { Mesh, Sphere, Capsule };
+/// Static: fixed in the world. Head: follows the head motion. Own: its own keyframed motion.
+enum class ColliderAttach { Static, Head, Own };
+
+struct ColliderDesc {
+    std::string name;
+    ColliderShape shape = ColliderShape::Sphere;
+    MeshSource mesh;             ///< for Mesh
+    Vec3d center;                ///< Sphere centre, scene units (rest pose)
+    Vec3d a, b;                  ///< Capsule segment ends, scene units (rest pose)
+    double radius = 0;           ///< Sphere / capsule radius, scene units
+    ColliderAttach attach = ColliderAttach::Head;
+    RigidMotion motion;          ///< for Own
+};
+
+struct SceneDesc {
+    std::filesystem::path file;       ///< the scene file itself (empty when built in code)
+    MeshSource scalp;                 ///< the scalp patch (or a head mesh it is found on)
+    GroomSource groom;
+    std::filesystem::path guideCache; ///< optional animated guide cache simulated by a DCC
+    std::vector<ColliderDesc> colliders;
+    RigidMotion headMotion;
+    int frameStart = 1, frameEnd = 1; ///< inclusive frame range
+    double fps = 24.0;
+    double metresPerUnit = 1.0;       ///< metres in one scene unit (0.01 for centimetres)
+    uint32_t samples = 0;             ///< resample strands to this many points; 0 = keep
+    std::filesystem::path output;     ///< default output cache
+    SimParams sim;
+
+    int frameCount() const { return frameEnd - frameStart + 1; }
+    /// The transform of a collider at `frame` (rest pose to world).
+    RigidTransform colliderTransform(const ColliderDesc& c, double frame) const;
+};
+
+}  // namespace hairsr

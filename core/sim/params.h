@@ -1,0 +1,74 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Parameters of the hair simulator (dynamic follow-the-leader, Mueller, Kim & Chentanez 2012,
+// "Fast Simulation of Inextensible Hair and Fur"), with units, defaults and validated ranges.
+//
+// Physical quantities are in SI units (metres, seconds); the solver converts them to scene
+// units with the scene's metres-per-unit. Every field is listed once in visitFields(), which
+// the scene-file reader, validate() and the docs generator all use, so adding a parameter is
+// one line there.
+#pragma once
+
+#include <string>
+
+#include "core/base/vec.h"
+
+namespace hairsr {
+
+struct SimParams {
+    // Time stepping: the speed/accuracy knob.
+    int substeps = 4;                 ///< solver steps per frame [1, 1000]
+    int iterations = 2;               ///< shape-constraint iterations per substep [1, 100]
+    // DFTL.
+    double damping = 0.9;             ///< s_damping of the DFTL velocity correction [0, 1]
+    // Shape.
+    double bendStiffness = 0.5;       ///< local shape (bending) constraint weight [0, 1]
+    double globalShape = 0.0;         ///< pull toward the rest shape in the root frame [0, 1]
+    // Forces.
+    Vec3d gravity{0, -9.81, 0};       ///< m/s^2, world frame
+    double drag = 0.5;                ///< air drag rate, 1/s [0, 1000]
+    Vec3d wind{0, 0, 0};              ///< wind velocity, m/s
+    double turbulence = 0.0;          ///< turbulence amplitude, m/s [0, 100]
+    double turbulenceFrequency = 1.0; ///< turbulence temporal frequency, Hz [0, 100]
+    // Collisions.
+    double friction = 0.3;            ///< Coulomb-like friction on collider contact [0, 1]
+    double collisionMargin = 0.0005;  ///< distance kept from collider surfaces, m [0, 1]
+    double easeInFrames = 4.0;        ///< frames over which a groom started inside a
+                                      ///< collider is moved out [0, 1000]
+    // Hair-hair interaction (Petrovic, Henne & Anderson 2005). Off unless a scene asks.
+    bool hairHair = false;
+    double hairFriction = 0.05;       ///< blend toward the grid velocity per substep [0, 1]
+    double hairRepulsion = 0.0;       ///< repulsion along the density gradient, m/s [0, 100]
+    double gridCell = 0.01;           ///< grid cell size, m (0, 10]
+    int threads = 0;                  ///< worker threads; 0 = all cores [0, 1024]
+
+    /// Calls `v(name, field, unit, min, max)` for every field, in declaration order.
+    /// Vec3d fields are passed with min = max = 0 (unbounded); bools with 0, 1.
+    template <class Visitor>
+    void visitFields(Visitor&& v) {
+        v("substeps", substeps, "steps/frame", 1, 1000);
+        v("iterations", iterations, "", 1, 100);
+        v("damping", damping, "", 0, 1);
+        v("bend_stiffness", bendStiffness, "", 0, 1);
+        v("global_shape", globalShape, "", 0, 1);
+        v("gravity", gravity, "m/s^2", 0, 0);
+        v("drag", drag, "1/s", 0, 1000);
+        v("wind", wind, "m/s", 0, 0);
+        v("turbulence", turbulence, "m/s", 0, 100);
+        v("turbulence_frequency", turbulenceFrequency, "Hz", 0, 100);
+        v("friction", friction, "", 0, 1);
+        v("collision_margin", collisionMargin, "m", 0, 1);
+        v("ease_in_frames", easeInFrames, "frames", 0, 1000);
+        v("hair_hair", hairHair, "", 0, 1);
+        v("hair_friction", hairFriction, "", 0, 1);
+        v("hair_repulsion", hairRepulsion, "m/s", 0, 100);
+        v("grid_cell", gridCell, "m", 1e-6, 10);
+        v("threads", threads, "", 0, 1024);
+    }
+    template <class Visitor>
+    void visitFields(Visitor&& v) const { const_cast<SimParams*>(this)->visitFields(v); }
+
+    /// Throws ValueError naming the field, its value, unit and range.
+    void validate() const;
+};
+
+}  // namespace hairsr
