@@ -1,0 +1,412 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// nlohmann-json leaf for scene files.
+#include "io/scene/scene_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/base/atomic_file.h"
+#include "core/base/error.h"
+
+namespace hairsr {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+const char* typeName(const json& j) {
+    switch (j.type()) {
+    case json::value_t::null: return "null";
+    case json::value_t::object: return "an object";
+    case json::value_t::array: return "an array";
+    case json::value_t::string: return "a string";
+    case json::value_t::boolean: return "a boolean";
+    case json::value_t::number_integer:
+    case json::value_t::number_unsigned: return "an integer";
+    case json::value_t::number_float: return "a number";
+    default: return "something else";
+    }
+}
+
+/// Walks one JSON object, remembering which keys were read, so that unknown keys can be
+/// reported with their full path.
+class ObjectReader {
+public:
+    ObjectReader(const json& j, std::string path, const fs::path& file)
+        : mJson(j), mPath(std::move(path)), mFile(file) {
+        if (!j.is_object()) fail(mPath.empty() ? "the file" : mPath, std::string("expected an object, got ") + typeName(j));
+    }
+
+    [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+        throw SceneError(mFile.string() + ": " + key + ": " + what);
+    }
+    std::string keyPath(const std::string& key) const { return mPath.empty() ? key : mPath + "." + key; }
+    bool has(const std::string& key) const { return mJson.contains(key); }
+
+    const json* get(const std::string& key) {
+        mUsed.insert(key);
+        auto it = mJson.find(key);
+        return it == mJson.end() ? nullptr : &*it;
+    }
+    const json& require(const std::string& key) {
+        const json* j = get(key);
+        if (!j) fail(keyPath(key), "missing (required)");
+        return *j;
+    }
+
+    double number(const std::string& key, double def, bool required = false) {
+        const json* j = required ? &require(key) : get(key);
+        if (!j) return def;
+        if (!j->is_number()) fail(keyPath(key), std::string("expected a number, got ") + typeName(*j));
+        double v = j->get<double>();
+        if (!std::isfinite(v)) fail(keyPath(key), "must be finite");
+        return v;
+    }
+    int integer(const std::string& key, int def, bool required = false) {
+        const json* j = required ? &require(key) : get(key);
+        if (!j) return def;
+        if (!j->is_number_integer()) fail(keyPath(key), std::string("expected an integer, got ") + typeName(*j));
+        return j->get<int>();
+    }
+    bool boolean(const std::string& key, bool def) {
+        const json* j = get(key);
+        if (!j) return def;
+        if (!j->is_boolean()) fail(keyPath(key), std::string("expected true or false, got ") + typeName(*j));
+        return j->get<bool>();
+    }
+    std::string string(const std::string& key, const std::string& def, bool required = false) {
+        const json* j = required ? &require(key) : get(key);
+        if (!j) return def;
+        if (!j->is_string()) fail(keyPath(key), std::string("expected a string, got ") + typeName(*j));
+        return j->get<std::string>();
+    }
+    std::vector<double> numbers(const std::string& key, size_t n, bool required = false) {
+        const json* j = required ? &require(key) : get(key);
+        if (!j) return {};
+        if (!j->is_array() || j->size() != n)
+            fail(keyPath(key), "expected an array of " + std::to_string(n) + " numbers");
+        std::vector<double> v;
+        for (size_t i = 0; i < n; ++i) {
+            if (!(*j)[i].is_number()) fail(keyPath(key) + "[" + std::to_string(i) + "]", std::string("expected a number, got ") + typeName((*j)[i]));
+            v.push_back((*j)[i].get<double>());
+            if (!std::isfinite(v.back())) fail(keyPath(key) + "[" + std::to_string(i) + "]", "must be finite");
+        }
+        return v;
+    }
+    Vec3d vec3(const std::string& key, Vec3d def, bool required = false) {
+        auto v = numbers(key, 3, required);
+        return v.empty() ? def : Vec3d{v[0], v[1], v[2]};
+    }
+    fs::path filePath(const std::string& key, bool required) {
+        std::string s = string(key, "", required);
+        if (s.empty()) {
+            if (required) fail(keyPath(key), "must not be empty");
+            return {};
+        }
+        fs::path p(s);
+        if (p.is_relative()) p = mFile.parent_path() / p;
+        return p.lexically_normal();
+    }
+
+    /// Throws for the first key that was never read.
+    void finish() const {
+        for (auto it = mJson.begin(); it != mJson.end(); ++it)
+            if (!mUsed.count(it.key())) fail(keyPath(it.key()), "unknown key");
+    }
+    const std::string& path() const { return mPath; }
+
+private:
+    const json& mJson;
+    std::string mPath;
+    const fs::path& mFile;
+    std::set<std::string> mUsed;
+};
+
+MeshSource readMeshSource(ObjectReader& r, const std::string& fileKey, bool required) {
+    MeshSource m;
+    m.path = r.filePath(fileKey, required);
+    m.object = r.string("object", "");
+    return m;
+}
+
+RigidMotion readMotion(const json& j, const std::string& path, const fs::path& file) {
+    ObjectReader r(j, path, file);
+    Vec3d pivot = r.vec3("pivot", {});
+    std::vector<RigidKey> keys;
+    const json& jk = r.require("keys");
+    if (!jk.is_array()) r.fail(r.keyPath("keys"), std::string("expected an array, got ") + typeName(jk));
+    for (size_t i = 0; i < jk.size(); ++i) {
+        ObjectReader k(jk[i], r.keyPath("keys") + "[" + std::to_string(i) + "]", file);
+        RigidKey key;
+        key.frame = k.number("frame", 0, true);
+        key.translation = k.vec3("translation", {});
+        int rotations = int(k.has("rotation_euler_deg")) + int(k.has("rotation_quat")) +
+                        int(k.has("rotation_axis_angle_deg"));
+        if (rotations > 1)
+            k.fail(k.path(), "give one of rotation_euler_deg, rotation_quat, rotation_axis_angle_deg");
+        if (k.has("rotation_euler_deg")) {
+            Vec3d e = k.vec3("rotation_euler_deg", {});
+            key.rotation = Quatd::fromEulerXYZ(e * (kPi / 180.0));
+        } else if (k.has("rotation_quat")) {
+            auto q = k.numbers("rotation_quat", 4);
+            Quatd quat{q[0], q[1], q[2], q[3]};
+            if (std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]) < 1e-12)
+                k.fail(k.keyPath("rotation_quat"), "is zero ([w, x, y, z], need not be unit)");
+            key.rotation = quat.normalized();
+        } else if (k.has("rotation_axis_angle_deg")) {
+            auto a = k.numbers("rotation_axis_angle_deg", 4);
+            key.rotation = Quatd::fromAxisAngle({a[0], a[1], a[2]}, a[3] * kPi / 180.0);
+        }
+        k.finish();
+        if (!keys.empty() && !(key.frame > keys.back().frame))
+            k.fail(k.keyPath("frame"), "keys must have strictly increasing frames");
+        keys.push_back(key);
+    }
+    r.finish();
+    return RigidMotion(std::move(keys), pivot);
+}
+
+struct SimFieldReader {
+    ObjectReader& r;
+    template <class T>
+    void operator()(const char* name, T& value, const char* unit, double lo, double hi) const {
+        if constexpr (std::is_same_v<T, Vec3d>) {
+            value = r.vec3(name, value);
+        } else if constexpr (std::is_same_v<T, bool>) {
+            value = r.boolean(name, value);
+        } else if constexpr (std::is_integral_v<T>) {
+            value = T(r.integer(name, int(value)));
+        } else {
+            value = T(r.number(name, double(value)));
+        }
+    }
+};
+
+ColliderDesc readCollider(const json& j, const std::string& path, const fs::path& file) {
+    ObjectReader r(j, path, file);
+    ColliderDesc c;
+    c.name = r.string("name", "");
+    const std::string type = r.string("type", "", true);
+    if (type == "mesh") {
+        c.shape = ColliderShape::Mesh;
+        c.mesh = readMeshSource(r, "mesh", true);
+    } else if (type == "sphere") {
+        c.shape = ColliderShape::Sphere;
+        c.center = r.vec3("center", {}, true);
+        c.radius = r.number("radius", 0, true);
+    } else if (type == "capsule") {
+        c.shape = ColliderShape::Capsule;
+        c.a = r.vec3("a", {}, true);
+        c.b = r.vec3("b", {}, true);
+        c.radius = r.number("radius", 0, true);
+    } else {
+        r.fail(r.keyPath("type"), "must be \"mesh\", \"sphere\" or \"capsule\", got \"" + type + "\"");
+    }
+    if (c.shape != ColliderShape::Mesh && !(c.radius > 0))
+        r.fail(r.keyPath("radius"), "must be positive (scene units)");
+    const std::string attach = r.string("attach", "head");
+    if (attach == "static") c.attach = ColliderAttach::Static;
+    else if (attach == "head") c.attach = ColliderAttach::Head;
+    else if (attach == "own") c.attach = ColliderAttach::Own;
+    else r.fail(r.keyPath("attach"), "must be \"static\", \"head\" or \"own\", got \"" + attach + "\"");
+    if (const json* m = r.get("motion")) {
+        if (c.attach != ColliderAttach::Own)
+            r.fail(r.keyPath("motion"), "only a collider with \"attach\": \"own\" has its own motion");
+        c.motion = readMotion(*m, r.keyPath("motion"), file);
+    } else if (c.attach == ColliderAttach::Own) {
+        r.fail(r.keyPath("motion"), "missing (required when \"attach\" is \"own\")");
+    }
+    r.finish();
+    return c;
+}
+
+}  // namespace
+
+SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
+    const fs::path file = fileIn.empty() ? fs::path("scene.json") : fs::absolute(fileIn);
+    json root;
+    try {
+        root = json::parse(text);
+    } catch (const json::parse_error& e) {
+        throw SceneError(file.string() + ": not valid JSON: " + e.what());
+    }
+    ObjectReader r(root, "", file);
+    SceneDesc s;
+    s.file = file;
+    {
+        const json* v = r.get("hairsr_scene");
+        if (!v) r.fail("hairsr_scene", "missing: a scene file starts with \"hairsr_scene\": 1");
+        if (!v->is_number_integer()) r.fail("hairsr_scene", std::string("expected an integer version, got ") + typeName(*v));
+        if (v->get<int>() != kSceneVersion)
+            r.fail("hairsr_scene", "version " + std::to_string(v->get<int>()) + " is not supported (this hairsr reads version " + std::to_string(kSceneVersion) + ")");
+    }
+    s.metresPerUnit = r.number("metres_per_unit", 1.0);
+    if (!(s.metresPerUnit > 0)) r.fail("metres_per_unit", "must be positive");
+    if (const json* f = r.get("frames")) {
+        ObjectReader fr(*f, "frames", file);
+        s.frameStart = fr.integer("start", 1);
+        s.frameEnd = fr.integer("end", s.frameStart);
+        s.fps = fr.number("fps", 24.0);
+        fr.finish();
+        if (s.frameEnd < s.frameStart) fr.fail("frames.end", "comes before frames.start");
+        if (!(s.fps > 0)) fr.fail("frames.fps", "must be positive");
+    }
+    if (const json* sc = r.get("scalp")) {
+        ObjectReader sr(*sc, "scalp", file);
+        s.scalp = readMeshSource(sr, "mesh", true);
+        sr.finish();
+    }
+    {
+        ObjectReader gr(r.require("groom"), "groom", file);
+        s.groom.path = gr.filePath("file", true);
+        s.groom.format = gr.string("format", "auto");
+        static const std::set<std::string> formats{"auto", "hair", "data", "tfx", "obj", "abc"};
+        if (!formats.count(s.groom.format))
+            gr.fail("groom.format", "must be one of auto, hair, data, tfx, obj, abc; got \"" + s.groom.format + "\"");
+        s.groom.unitScale = gr.number("unit_scale", 1.0);
+        if (!(s.groom.unitScale > 0)) gr.fail("groom.unit_scale", "must be positive");
+        int samples = gr.integer("samples", 0);
+        if (samples != 0 && (samples < 2 || samples > 1024))
+            gr.fail("groom.samples", "must be 0 (keep) or between 2 and 1024");
+        s.samples = uint32_t(samples);
+        gr.finish();
+    }
+    if (const json* g = r.get("guides")) {
+        ObjectReader gr(*g, "guides", file);
+        s.guideCache = gr.filePath("cache", true);
+        gr.finish();
+    }
+    if (const json* c = r.get("colliders")) {
+        if (!c->is_array()) r.fail("colliders", std::string("expected an array, got ") + typeName(*c));
+        for (size_t i = 0; i < c->size(); ++i)
+            s.colliders.push_back(readCollider((*c)[i], "colliders[" + std::to_string(i) + "]", file));
+    }
+    if (const json* m = r.get("head_motion")) s.headMotion = readMotion(*m, "head_motion", file);
+    if (const json* sim = r.get("sim")) {
+        ObjectReader sr(*sim, "sim", file);
+        s.sim.visitFields(SimFieldReader{sr});
+        sr.finish();
+        try {
+            s.sim.validate();
+        } catch (const ValueError& e) {
+            throw ValueError(file.string() + ": " + e.what());
+        }
+    }
+    s.output = r.filePath("output", false);
+    r.finish();
+    return s;
+}
+
+SceneDesc loadScene(const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw IoError(file.string() + ": cannot open scene file");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    if (in.bad()) throw IoError(file.string() + ": read failed");
+    return parseScene(ss.str(), file);
+}
+
+namespace {
+std::string relPath(const fs::path& p, const fs::path& base) {
+    if (p.empty()) return "";
+    fs::path rel = p.lexically_relative(base);
+    if (!rel.empty() && rel.native().rfind("..", 0) != 0) return rel.generic_string();
+    return p.generic_string();
+}
+json vecJson(const Vec3d& v) { return json::array({v.x, v.y, v.z}); }
+json motionJson(const RigidMotion& m) {
+    json keys = json::array();
+    for (const RigidKey& k : m.keys())
+        keys.push_back({{"frame", k.frame},
+                        {"translation", vecJson(k.translation)},
+                        {"rotation_quat", json::array({k.rotation.w, k.rotation.x, k.rotation.y, k.rotation.z})}});
+    return {{"pivot", vecJson(m.pivot())}, {"keys", keys}};
+}
+struct SimFieldWriter {
+    json& j;
+    template <class T>
+    void operator()(const char* name, const T& value, const char*, double, double) const {
+        if constexpr (std::is_same_v<T, Vec3d>) j[name] = vecJson(value);
+        else j[name] = value;
+    }
+};
+}  // namespace
+
+std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
+    json j;
+    j["hairsr_scene"] = kSceneVersion;
+    j["metres_per_unit"] = s.metresPerUnit;
+    j["frames"] = {{"start", s.frameStart}, {"end", s.frameEnd}, {"fps", s.fps}};
+    if (!s.scalp.empty()) {
+        j["scalp"] = {{"mesh", relPath(s.scalp.path, base)}};
+        if (!s.scalp.object.empty()) j["scalp"]["object"] = s.scalp.object;
+    }
+    j["groom"] = {{"file", relPath(s.groom.path, base)}, {"format", s.groom.format},
+                  {"unit_scale", s.groom.unitScale}, {"samples", s.samples}};
+    if (!s.guideCache.empty()) j["guides"] = {{"cache", relPath(s.guideCache, base)}};
+    json cols = json::array();
+    for (const ColliderDesc& c : s.colliders) {
+        json jc;
+        if (!c.name.empty()) jc["name"] = c.name;
+        switch (c.shape) {
+        case ColliderShape::Mesh:
+            jc["type"] = "mesh";
+            jc["mesh"] = relPath(c.mesh.path, base);
+            if (!c.mesh.object.empty()) jc["object"] = c.mesh.object;
+            break;
+        case ColliderShape::Sphere:
+            jc["type"] = "sphere"; jc["center"] = vecJson(c.center); jc["radius"] = c.radius;
+            break;
+        case ColliderShape::Capsule:
+            jc["type"] = "capsule"; jc["a"] = vecJson(c.a); jc["b"] = vecJson(c.b); jc["radius"] = c.radius;
+            break;
+        }
+        jc["attach"] = c.attach == ColliderAttach::Static ? "static" : c.attach == ColliderAttach::Head ? "head" : "own";
+        if (c.attach == ColliderAttach::Own) jc["motion"] = motionJson(c.motion);
+        cols.push_back(jc);
+    }
+    if (!cols.empty()) j["colliders"] = cols;
+    if (!s.headMotion.empty()) j["head_motion"] = motionJson(s.headMotion);
+    json sim = json::object();
+    s.sim.visitFields(SimFieldWriter{sim});
+    j["sim"] = sim;
+    if (!s.output.empty()) j["output"] = relPath(s.output, base);
+    return j.dump(2) + "\n";
+}
+
+void saveScene(const SceneDesc& scene, const fs::path& file) {
+    const fs::path abs = fs::absolute(file);
+    const std::string text = sceneToJson(scene, abs.parent_path());
+    AtomicFile out(abs);
+    {
+        std::ofstream o(out.tempPath(), std::ios::binary);
+        if (!o) throw IoError(file.string() + ": cannot create scene file");
+        o << text;
+        o.flush();
+        if (!o) throw IoError(file.string() + ": write failed");
+    }
+    out.commit();
+}
+
+std::vector<std::string> missingSceneFiles(const SceneDesc& s) {
+    std::vector<std::string> missing;
+    auto check = [&](const std::string& key, const fs::path& p) {
+        if (!p.empty() && !fs::exists(p)) missing.push_back(key + ": " + p.string());
+    };
+    check("scalp.mesh", s.scalp.path);
+    check("groom.file", s.groom.path);
+    check("guides.cache", s.guideCache);
+    for (size_t i = 0; i < s.colliders.size(); ++i)
+        if (s.colliders[i].shape == ColliderShape::Mesh)
+            check("colliders[" + std::to_string(i) + "].mesh", s.colliders[i].mesh.path);
+    return missing;
+}
+
+}  // namespace hairsr

@@ -1,0 +1,30 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The `hairsr` subcommands. Each register function adds one subcommand to the app and, when
+// that subcommand is chosen, sets `run` to the function that does the work and returns the
+// exit code (0 ok, 1 failure). Usage errors are CLI11's (exit 2); hairsr::Error thrown by
+// `run` becomes one "hairsr: error: ..." line and exit 1.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace hairsr::cli {
+
+struct GlobalOptions {
+    int threads = 0;                 ///< 0 = all cores
+    std::string progress = "auto";   ///< auto|bar|plain|json|none
+    bool quiet = false;
+    bool verbose = false;
+    std::function<int()> run;
+};
+
+void registerInfo(CLI::App& app, GlobalOptions& g);
+void registerConvert(CLI::App& app, GlobalOptions& g);
+void registerScene(CLI::App& app, GlobalOptions& g);
+
+/// Adds --threads, --progress, -q, -v to a (sub)command.
+void addCommonOptions(CLI::App& cmd, GlobalOptions& g);
+
+}  // namespace hairsr::cli

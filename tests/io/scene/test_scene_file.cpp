@@ -1,0 +1,129 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <unistd.h>
+
+#include "core/base/error.h"
+#include "io/scene/scene_file.h"
+
+using namespace hairsr;
+namespace fs = std::filesystem;
+
+namespace {
+const char* kGood = R"({
+  "hairsr_scene": 1,
+  "metres_per_unit": 0.01,
+  "frames": {"start": 5, "end": 20, "fps": 30},
+  "scalp": {"mesh": "meshes/head.obj", "object": "scalp"},
+  "groom": {"file": "groom.hair", "format": "hair", "unit_scale": 2.0, "samples": 16},
+  "colliders": [
+    {"name": "head", "type": "mesh", "mesh": "meshes/head.obj", "attach": "head"},
+    {"type": "sphere", "center": [0, 1, 0], "radius": 0.5, "attach": "static"},
+    {"type": "capsule", "a": [0, 0, 0], "b": [0, 1, 0], "radius": 0.1, "attach": "own",
+     "motion": {"keys": [{"frame": 1, "translation": [0, 0, 0]}, {"frame": 10, "translation": [1, 0, 0]}]}}
+  ],
+  "head_motion": {"pivot": [0, 1.6, 0], "keys": [
+    {"frame": 1, "rotation_euler_deg": [0, 0, 0]},
+    {"frame": 10, "rotation_euler_deg": [0, 90, 0], "translation": [0, 0.1, 0]}]},
+  "sim": {"substeps": 8, "damping": 0.8, "gravity": [0, -9.81, 0], "hair_hair": true},
+  "output": "out/shot.abc"
+})";
+
+std::string messageOf(const std::string& text) {
+    try {
+        parseScene(text, "/scenes/shot.json");
+    } catch (const Error& e) {
+        return e.what();
+    }
+    return "";
+}
+}  // namespace
+
+TEST(SceneFile, ParsesEverySection) {
+    SceneDesc s = parseScene(kGood, "/scenes/shot.json");
+    EXPECT_DOUBLE_EQ(s.metresPerUnit, 0.01);
+    EXPECT_EQ(s.frameStart, 5);
+    EXPECT_EQ(s.frameEnd, 20);
+    EXPECT_EQ(s.frameCount(), 16);
+    EXPECT_DOUBLE_EQ(s.fps, 30);
+    EXPECT_EQ(s.scalp.path, fs::path("/scenes/meshes/head.obj"));
+    EXPECT_EQ(s.scalp.object, "scalp");
+    EXPECT_EQ(s.groom.path, fs::path("/scenes/groom.hair"));
+    EXPECT_DOUBLE_EQ(s.groom.unitScale, 2.0);
+    EXPECT_EQ(s.samples, 16u);
+    ASSERT_EQ(s.colliders.size(), 3u);
+    EXPECT_EQ(s.colliders[0].shape, ColliderShape::Mesh);
+    EXPECT_EQ(s.colliders[1].attach, ColliderAttach::Static);
+    EXPECT_EQ(s.colliders[2].attach, ColliderAttach::Own);
+    EXPECT_NEAR(s.colliderTransform(s.colliders[2], 10).translation.x, 1.0, 1e-12);
+    EXPECT_EQ(s.headMotion.keys().size(), 2u);
+    Vec3d p = s.headMotion.at(10).apply({1, 1.6, 0});
+    EXPECT_NEAR(p.x, 0.0, 1e-12);
+    EXPECT_NEAR(p.z, -1.0, 1e-12);
+    EXPECT_NEAR(p.y, 1.7, 1e-12);
+    EXPECT_EQ(s.sim.substeps, 8);
+    EXPECT_DOUBLE_EQ(s.sim.damping, 0.8);
+    EXPECT_TRUE(s.sim.hairHair);
+    EXPECT_EQ(s.output, fs::path("/scenes/out/shot.abc"));
+}
+
+TEST(SceneFile, RoundTripsThroughJson) {
+    SceneDesc s = parseScene(kGood, "/scenes/shot.json");
+    SceneDesc t = parseScene(sceneToJson(s, "/scenes"), "/scenes/shot.json");
+    EXPECT_EQ(t.groom.path, s.groom.path);
+    EXPECT_EQ(t.colliders.size(), s.colliders.size());
+    EXPECT_EQ(t.sim.substeps, s.sim.substeps);
+    EXPECT_NEAR(t.headMotion.at(7).apply({1, 2, 3}).x, s.headMotion.at(7).apply({1, 2, 3}).x, 1e-12);
+}
+
+TEST(SceneFile, UnknownKeysNameTheirPath) {
+    EXPECT_NE(messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"colour":1})").find(": colour: unknown key"), std::string::npos);
+    EXPECT_NE(messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair","unitscale":1}})").find("groom.unitscale: unknown key"), std::string::npos);
+    std::string m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},
+        "colliders":[{"type":"sphere","center":[0,0,0],"radius":1},{"type":"sphere","center":[0,0,0],"radius":1,"radus":2}]})");
+    EXPECT_NE(m.find("colliders[1].radus: unknown key"), std::string::npos) << m;
+    m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"sim":{"substep":3}})");
+    EXPECT_NE(m.find("sim.substep: unknown key"), std::string::npos) << m;
+}
+
+TEST(SceneFile, WrongTypesAndValues) {
+    std::string m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"colliders":[{"type":"sphere","center":[0,0,0],"radius":"big"}]})");
+    EXPECT_NE(m.find("colliders[0].radius: expected a number, got a string"), std::string::npos) << m;
+    m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"frames":{"start":1.5}})");
+    EXPECT_NE(m.find("frames.start: expected an integer"), std::string::npos) << m;
+    m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"sim":{"damping":2}})");
+    EXPECT_NE(m.find("sim.damping"), std::string::npos) << m;
+    m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"head_motion":{"keys":[{"frame":2},{"frame":1}]}})");
+    EXPECT_NE(m.find("head_motion.keys[1].frame"), std::string::npos) << m;
+    m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"colliders":[{"type":"cube"}]})");
+    EXPECT_NE(m.find("colliders[0].type"), std::string::npos) << m;
+    m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"colliders":[{"type":"sphere","center":[0,0],"radius":1}]})");
+    EXPECT_NE(m.find("colliders[0].center: expected an array of 3 numbers"), std::string::npos) << m;
+}
+
+TEST(SceneFile, VersionAndRequiredFields) {
+    EXPECT_NE(messageOf(R"({"groom":{"file":"g.hair"}})").find("hairsr_scene"), std::string::npos);
+    EXPECT_NE(messageOf(R"({"hairsr_scene":2,"groom":{"file":"g.hair"}})").find("version 2 is not supported"), std::string::npos);
+    EXPECT_NE(messageOf(R"({"hairsr_scene":1})").find("groom: missing"), std::string::npos);
+    EXPECT_NE(messageOf("{not json").find("not valid JSON"), std::string::npos);
+    EXPECT_NE(messageOf("[1,2]").find("expected an object"), std::string::npos);
+    EXPECT_NE(messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"colliders":[{"type":"capsule","a":[0,0,0],"b":[0,1,0],"radius":1,"attach":"own"}]})").find("colliders[0].motion: missing"), std::string::npos);
+}
+
+TEST(SceneFile, MissingFileIsIoError) {
+    EXPECT_THROW(loadScene("/nonexistent/dir/scene.json"), IoError);
+}
+
+TEST(SceneFile, SaveAndLoad) {
+    SceneDesc s = parseScene(kGood, "/scenes/shot.json");
+    fs::path dir = fs::temp_directory_path() / ("hairsr_scene_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    s.groom.path = dir / "groom.hair";
+    saveScene(s, dir / "shot.json");
+    SceneDesc t = loadScene(dir / "shot.json");
+    EXPECT_EQ(t.groom.path, dir / "groom.hair");
+    auto missing = missingSceneFiles(t);
+    EXPECT_FALSE(missing.empty());
+    fs::remove_all(dir);
+}
