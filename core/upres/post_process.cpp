@@ -1,0 +1,229 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "core/upres/post_process.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <string>
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include "core/base/error.h"
+#include "core/base/progress.h"
+
+namespace hairsr {
+
+void PostProcessOptions::validate() const {
+    if (!(margin >= 0 && std::isfinite(margin)))
+        throw ValueError("post-process: margin must be >= 0 scene units, got " + std::to_string(margin));
+    if (!(lengthTolerance > 0 && lengthTolerance < 1))
+        throw ValueError("post-process: lengthTolerance must be in (0, 1) (relative), got " +
+                         std::to_string(lengthTolerance));
+    if (!(collisionTolerance >= 0 && std::isfinite(collisionTolerance)))
+        throw ValueError("post-process: collisionTolerance must be >= 0 scene units");
+    if (maxIterations < 1 || maxIterations > 100)
+        throw ValueError("post-process: maxIterations must be 1..100, got " + std::to_string(maxIterations));
+}
+
+std::vector<uint32_t> uniformOffsets(size_t strands, uint32_t samples) {
+    std::vector<uint32_t> o(strands + 1);
+    for (size_t s = 0; s <= strands; ++s) o[s] = uint32_t(s * samples);
+    return o;
+}
+
+namespace {
+
+void checkLayout(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                 const std::vector<float>* restLengths, const char* what) {
+    if (offsets.empty() || offsets.front() != 0 || offsets.back() != positions.size())
+        throw ValueError(std::string(what) + ": strand offsets do not match " +
+                         std::to_string(positions.size()) + " positions");
+    for (size_t s = 0; s + 1 < offsets.size(); ++s)
+        if (offsets[s + 1] < offsets[s])
+            throw ValueError(std::string(what) + ": strand " + std::to_string(s) + " has a negative point count");
+    if (restLengths && restLengths->size() != positions.size())
+        throw ValueError(std::string(what) + ": " + std::to_string(restLengths->size()) +
+                         " rest lengths for " + std::to_string(positions.size()) + " points");
+}
+
+template <typename Fn>
+void forStrands(size_t n, Fn&& fn) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t s = r.begin(); s != r.end(); ++s) fn(s);
+    });
+}
+
+/// Places point i at rest length from its parent: direction from the parent to `target`.
+inline Vec3d placeOnRay(const Vec3d& parent, const Vec3d& target, const Vec3d& fallback, double len) {
+    return parent + normalizedOr(target - parent, fallback) * len;
+}
+
+/// Pushes a point out to SDF >= margin with a few gradient steps; returns true when moved.
+bool pushOut(Vec3d& p, const SignedDistance& sdf, double margin) {
+    bool moved = false;
+    for (int k = 0; k < 4; ++k) {
+        Vec3d n;
+        double d = sdf(p, &n);
+        if (!(d < margin)) break;
+        n = normalizedOr(n, Vec3d(0, 0, 1));
+        // Aim a hair beyond the margin so that round-off leaves the point outside.
+        p += n * ((margin - d) + 1e-7 * (1.0 + std::fabs(margin - d)));
+        moved = true;
+    }
+    return moved;
+}
+
+/// The point at distance `len` from `parent`, as close in direction to `p` as possible, that lies
+/// on or above the plane through `q` with normal `n` (q: a point pushed out to the margin, n: the
+/// SDF gradient there). For a convex collider that plane supports the margin-offset body, so the
+/// result is outside it while the segment keeps its rest length exactly.
+Vec3d placeAbovePlane(const Vec3d& parent, const Vec3d& p, const Vec3d& q, const Vec3d& n, double len,
+                      const Vec3d& fallback) {
+    Vec3d d = normalizedOr(p - parent, fallback);
+    const double h = dot(parent - q, n);               // parent's height above the plane
+    const double eps = 1e-7 * (1.0 + len);
+    double sinD = dot(d, n);
+    if (h + len * sinD >= eps) return parent + d * len;  // already above
+    double sinT = std::clamp((eps - h) / std::max(len, 1e-300), -1.0, 1.0);
+    double cosT = std::sqrt(std::max(0.0, 1 - sinT * sinT));
+    Vec3d t = d - n * sinD;
+    if (length(t) < 1e-12) {  // straight down the normal: any tangent direction
+        Vec3d axis = std::fabs(n.x) < 0.9 ? Vec3d(1, 0, 0) : Vec3d(0, 1, 0);
+        t = cross(n, axis);
+    }
+    t = normalizedOr(t, Vec3d(1, 0, 0));
+    return parent + (t * cosT + n * sinT) * len;
+}
+
+/// One strand: follow-the-leader, with collision handling per particle when `sdf` is given.
+size_t projectStrand(Vec3f* pts, const float* rest, uint32_t n, const SignedDistance* sdf, double margin) {
+    if (n < 2) return 0;
+    size_t pushed = 0;
+    Vec3d parent(pts[0]);
+    Vec3d prevDir = normalizedOr(Vec3d(pts[1]) - parent, Vec3d(0, 0, 1));
+    for (uint32_t i = 1; i < n; ++i) {
+        const double len = rest ? double(rest[i]) : distance(Vec3d(pts[i]), Vec3d(pts[i - 1]));
+        Vec3d p = rest ? placeOnRay(parent, Vec3d(pts[i]), prevDir, len) : Vec3d(pts[i]);
+        if (sdf) {
+            for (int k = 0; k < 8; ++k) {
+                Vec3d nrm;
+                double d = (*sdf)(p, &nrm);
+                if (!(d < margin)) break;
+                if (k == 0) ++pushed;
+                nrm = normalizedOr(nrm, Vec3d(0, 0, 1));
+                Vec3d q = p + nrm * (margin - d);
+                if (!rest) { pushOut(p, *sdf, margin); break; }
+                Vec3d nq;
+                (*sdf)(q, &nq);
+                p = placeAbovePlane(parent, p, q, normalizedOr(nq, nrm), len, prevDir);
+            }
+        }
+        if (len > 0) prevDir = normalizedOr(p - parent, prevDir);
+        pts[i] = Vec3f(p);
+        parent = Vec3d(pts[i]);  // follow the stored (float) point so lengths hold as stored
+    }
+    return pushed;
+}
+
+}  // namespace
+
+void lengthProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                      const std::vector<float>& restLengths) {
+    checkLayout(positions, offsets, &restLengths, "length projection");
+    forStrands(offsets.size() - 1, [&](size_t s) {
+        projectStrand(positions.data() + offsets[s], restLengths.data() + offsets[s],
+                      offsets[s + 1] - offsets[s], nullptr, 0);
+    });
+}
+
+size_t collisionProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                           const SignedDistance& sdf, double margin) {
+    checkLayout(positions, offsets, nullptr, "collision projection");
+    if (!sdf) return 0;
+    std::atomic<size_t> pushed{0};
+    forStrands(offsets.size() - 1, [&](size_t s) {
+        size_t local = 0;
+        for (uint32_t i = offsets[s] + 1; i < offsets[s + 1]; ++i) {
+            Vec3d p(positions[i]);
+            if (pushOut(p, sdf, margin)) { positions[i] = Vec3f(p); ++local; }
+        }
+        pushed += local;
+    });
+    return pushed;
+}
+
+double maxLengthError(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                      const std::vector<float>& restLengths) {
+    checkLayout(positions, offsets, &restLengths, "length error");
+    double worst = 0;
+    for (size_t s = 0; s + 1 < offsets.size(); ++s)
+        for (uint32_t i = offsets[s] + 1; i < offsets[s + 1]; ++i) {
+            double L = distance(Vec3d(positions[i]), Vec3d(positions[i - 1]));
+            double L0 = restLengths[i];
+            worst = std::max(worst, L0 > 0 ? std::fabs(L - L0) / L0 : L);
+        }
+    return worst;
+}
+
+PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                              const std::vector<float>& restLengths, const SignedDistance* sdf,
+                              const PostProcessOptions& options, Progress* progress) {
+    options.validate();
+    PostProcessReport rep;
+    rep.lengthsRun = options.lengths && !restLengths.empty();
+    rep.collisionsRun = options.collisions && sdf && *sdf;
+    checkLayout(positions, offsets, rep.lengthsRun ? &restLengths : nullptr, "post-process");
+    if (rep.lengthsRun)
+        for (size_t i = 0; i < restLengths.size(); ++i)
+            if (!(restLengths[i] >= 0 && std::isfinite(restLengths[i])))
+                throw ValueError("post-process: rest length of point " + std::to_string(i) +
+                                 " is negative or not finite");
+    for (size_t i = 0; i < positions.size(); ++i)
+        if (!isFinite(positions[i]))
+            throw ValueError("post-process: point " + std::to_string(i) + " is not finite");
+    const size_t n = offsets.size() - 1;
+    if (!rep.lengthsRun && !rep.collisionsRun) return rep;
+    const SignedDistance* query = rep.collisionsRun ? sdf : nullptr;
+
+    auto minDistance = [&]() {
+        return tbb::parallel_reduce(
+            tbb::blocked_range<size_t>(0, n, 64), 1e300,
+            [&](const tbb::blocked_range<size_t>& r, double m) {
+                for (size_t s = r.begin(); s != r.end(); ++s)
+                    for (uint32_t i = offsets[s] + 1; i < offsets[s + 1]; ++i)
+                        m = std::min(m, (*query)(Vec3d(positions[i]), nullptr));
+                return m;
+            },
+            [](double a, double b) { return std::min(a, b); });
+    };
+    auto lengthsHold = [&](double err) { return err <= options.lengthTolerance; };
+
+    rep.converged = false;
+    for (int it = 0; it < options.maxIterations; ++it) {
+        checkCancelled(progress);
+        std::atomic<size_t> pushed{0};
+        forStrands(n, [&](size_t s) {
+            pushed += projectStrand(positions.data() + offsets[s],
+                                    rep.lengthsRun ? restLengths.data() + offsets[s] : nullptr,
+                                    offsets[s + 1] - offsets[s], query, options.margin);
+        });
+        rep.samplesPushed += pushed;
+        rep.iterations = it + 1;
+        rep.maxLengthError = rep.lengthsRun ? maxLengthError(positions, offsets, restLengths) : 0;
+        if (query) rep.minSignedDistance = minDistance();
+        bool ok = (!rep.lengthsRun || lengthsHold(rep.maxLengthError)) &&
+                  (!query || rep.minSignedDistance >= options.margin - options.collisionTolerance);
+        reportProgress(progress, "post-process", it + 1, options.maxIterations);
+        if (ok) { rep.converged = true; break; }
+    }
+    if (!rep.converged && query) {
+        rep.samplesPushed += collisionProjection(positions, offsets, *query, options.margin);
+        rep.minSignedDistance = minDistance();
+        if (rep.lengthsRun) rep.maxLengthError = maxLengthError(positions, offsets, restLengths);
+    }
+    return rep;
+}
+
+}  // namespace hairsr

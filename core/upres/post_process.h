@@ -1,0 +1,86 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Post-process of synthesised strands: follow-the-leader length projection (Mueller, Kim,
+// Chentanez 2012, "Fast Simulation of Inextensible Hair and Fur": each particle placed on the ray
+// from its already-placed parent at the rest length, root to tip, which restores every segment
+// exactly), then collision projection along the colliders' signed-distance gradient, repeated
+// until both hold within tolerance. Roots are kinematic (attached to the scalp) and never moved.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "core/base/vec.h"
+#include "core/collide/collider.h"
+
+namespace hairsr {
+
+class Progress;
+
+/// Signed distance in scene units at a world point (negative inside); writes the outward unit
+/// gradient to `normal` when non-null. Must be thread-safe (called from parallel loops).
+using SignedDistance = std::function<double(const Vec3d& p, Vec3d* normal)>;
+
+/// The union of colliders (minimum signed distance) as a SignedDistance. The colliders must
+/// outlive the returned function and keep their transforms while it is used.
+inline SignedDistance signedDistanceOf(std::vector<const Collider*> colliders) {
+    return [colliders = std::move(colliders)](const Vec3d& p, Vec3d* normal) {
+        double best = 1e300;
+        for (const Collider* c : colliders) {
+            Vec3d n;
+            double d = c->signedDistance(p, normal ? &n : nullptr);
+            if (d < best) { best = d; if (normal) *normal = n; }
+        }
+        return best;
+    };
+}
+
+struct PostProcessOptions {
+    bool lengths = true;            ///< run length projection (needs rest lengths)
+    bool collisions = true;         ///< run collision projection (needs a signed distance)
+    double margin = 0;              ///< scene units: samples are kept at SDF >= margin
+    double lengthTolerance = 1e-4;  ///< relative: |L - L0| <= tol * L0 per segment (+ round-off)
+    double collisionTolerance = 1e-6; ///< scene units: SDF >= margin - tol counts as outside
+    int maxIterations = 4;          ///< length + collision rounds, >= 1
+    /// Throws ValueError naming the field and its unit.
+    void validate() const;
+};
+
+struct PostProcessReport {
+    int iterations = 0;             ///< rounds run
+    bool converged = true;          ///< both conditions hold within tolerance
+    bool lengthsRun = false, collisionsRun = false;
+    double maxLengthError = 0;      ///< max over segments of |L - L0| / L0 (absolute for L0 = 0)
+    double minSignedDistance = 1e300; ///< over non-root samples, scene units (collisions run)
+    size_t samplesPushed = 0;       ///< samples moved by collision projection (all rounds)
+};
+
+/// [strands + 1] offsets of `strands` strands of `samples` points each.
+std::vector<uint32_t> uniformOffsets(size_t strands, uint32_t samples);
+
+/// Follow-the-leader from root to tip: point i moves onto the ray from point i-1 through its
+/// current position, at restLengths[i] (the segment ending at i). A zero-length direction keeps
+/// the previous segment's direction. `positions` [points] scene units, `offsets` [strands + 1],
+/// `restLengths` [points]. Throws ValueError on size mismatch.
+void lengthProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                      const std::vector<float>& restLengths);
+
+/// Moves every non-root sample with SDF < margin out along the gradient (a few Newton steps).
+/// Returns the number of samples moved.
+size_t collisionProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                           const SignedDistance& sdf, double margin);
+
+/// Length and collision projection interleaved per particle, repeated until both hold within
+/// tolerance or maxIterations; when they still do not, a last collision pass leaves every sample
+/// outside (lengths then hold only approximately; converged = false). A stage is skipped when
+/// disabled, `restLengths` is empty (lengths) or `sdf` is null/empty (collisions).
+/// Throws Cancelled through `progress`.
+PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                              const std::vector<float>& restLengths, const SignedDistance* sdf,
+                              const PostProcessOptions& options = {}, Progress* progress = nullptr);
+
+/// Max over segments of |L - L0| / L0 (|L| for L0 = 0).
+double maxLengthError(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                      const std::vector<float>& restLengths);
+
+}  // namespace hairsr

@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Private helpers of io/alembic around the libhdf5 C API: owned ids, a guard that stops HDF5
+// from printing its error stack (the library never prints), and the translation of HDF5
+// failures into IoError / FormatError with the file name and HDF5's own description.
+// Included only by the module's .cpp files; never by a public header.
+#pragma once
+
+#include <hdf5.h>
+
+#include <string>
+#include <utility>
+
+namespace hairsr::abc {
+
+/// Turns off HDF5's automatic error printing for the current thread while alive (the stack
+/// is per thread in thread-safe builds) and restores the previous handler afterwards.
+class QuietHdf5 {
+public:
+    QuietHdf5() {
+        H5Eget_auto2(H5E_DEFAULT, &mFunc, &mData);
+        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+    }
+    ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, mFunc, mData); }
+    QuietHdf5(const QuietHdf5&) = delete;
+    QuietHdf5& operator=(const QuietHdf5&) = delete;
+
+private:
+    H5E_auto2_t mFunc = nullptr;
+    void* mData = nullptr;
+};
+
+/// The innermost descriptions on the current HDF5 error stack ("" when it is empty); clears it.
+std::string hdf5ErrorText();
+
+/// An owned HDF5 id of any kind, closed by the matching H5?close.
+class Hid {
+public:
+    Hid() = default;
+    explicit Hid(hid_t id) : mId(id) {}
+    ~Hid() { reset(); }
+    Hid(Hid&& o) noexcept : mId(std::exchange(o.mId, H5I_INVALID_HID)) {}
+    Hid& operator=(Hid&& o) noexcept {
+        if (this != &o) {
+            reset();
+            mId = std::exchange(o.mId, H5I_INVALID_HID);
+        }
+        return *this;
+    }
+    Hid(const Hid&) = delete;
+    Hid& operator=(const Hid&) = delete;
+
+    hid_t get() const { return mId; }
+    operator hid_t() const { return mId; }
+    bool valid() const { return mId >= 0; }
+    hid_t release() { return std::exchange(mId, H5I_INVALID_HID); }
+    /// Closes the id; returns the close status (negative on failure).
+    herr_t reset();
+
+private:
+    hid_t mId = H5I_INVALID_HID;
+};
+
+}  // namespace hairsr::abc

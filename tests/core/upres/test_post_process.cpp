@@ -1,0 +1,168 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Post-process: follow-the-leader length projection and collision projection.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/base/error.h"
+#include "core/base/progress.h"
+#include "core/upres/post_process.h"
+#include "tests/core/scalp/test_geometry.h"
+
+using namespace hairsr;
+
+namespace {
+
+struct Polylines {
+    std::vector<Vec3f> positions;
+    std::vector<uint32_t> offsets{0};
+    std::vector<float> rest;
+};
+
+Polylines randomPolylines(size_t strands, uint32_t samples, uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<float> U(-1, 1), L(0.01f, 0.2f);
+    Polylines p;
+    for (size_t s = 0; s < strands; ++s) {
+        Vec3f x(U(rng), U(rng), U(rng));
+        for (uint32_t j = 0; j < samples; ++j) {
+            if (j) x += Vec3f(U(rng), U(rng), U(rng)) * 0.1f;
+            p.positions.push_back(x);
+            p.rest.push_back(j ? L(rng) : 0.0f);
+        }
+        p.offsets.push_back(uint32_t(p.positions.size()));
+    }
+    return p;
+}
+
+}  // namespace
+
+TEST(LengthProjection, RestoresEveryRestLengthExactly) {
+    Polylines p = randomPolylines(200, 16, 1);
+    std::vector<Vec3f> before = p.positions;
+    lengthProjection(p.positions, p.offsets, p.rest);
+    for (size_t s = 0; s + 1 < p.offsets.size(); ++s) {
+        EXPECT_EQ(p.positions[p.offsets[s]], before[p.offsets[s]]);  // root untouched
+        for (uint32_t i = p.offsets[s] + 1; i < p.offsets[s + 1]; ++i) {
+            double L = distance(Vec3d(p.positions[i]), Vec3d(p.positions[i - 1]));
+            ASSERT_NEAR(L, p.rest[i], 1e-6);
+            // Follow-the-leader: point i lies on the ray from its (new) parent through its old spot.
+            Vec3d a = normalizedOr(Vec3d(p.positions[i]) - Vec3d(p.positions[i - 1]), Vec3d());
+            Vec3d b = normalizedOr(Vec3d(before[i]) - Vec3d(p.positions[i - 1]), Vec3d());
+            ASSERT_GT(dot(a, b), 1 - 1e-5);
+        }
+    }
+    EXPECT_LT(maxLengthError(p.positions, p.offsets, p.rest), 1e-5);
+    // Idempotent.
+    std::vector<Vec3f> once = p.positions;
+    lengthProjection(p.positions, p.offsets, p.rest);
+    for (size_t i = 0; i < once.size(); ++i) ASSERT_LT(distance(Vec3d(once[i]), Vec3d(p.positions[i])), 1e-5);
+}
+
+TEST(LengthProjection, CoincidentPointsAndZeroLengthsStayFinite) {
+    std::vector<Vec3f> pos = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 1}};
+    std::vector<uint32_t> off = {0, 4};
+    std::vector<float> rest = {0, 0.5f, 0.0f, 0.5f};
+    lengthProjection(pos, off, rest);
+    for (const Vec3f& p : pos) ASSERT_TRUE(isFinite(p));
+    EXPECT_NEAR(distance(Vec3d(pos[1]), Vec3d(pos[0])), 0.5, 1e-6);
+    EXPECT_NEAR(distance(Vec3d(pos[2]), Vec3d(pos[1])), 0.0, 1e-6);
+    EXPECT_NEAR(distance(Vec3d(pos[3]), Vec3d(pos[2])), 0.5, 1e-6);
+    EXPECT_THROW(lengthProjection(pos, off, std::vector<float>(3)), ValueError);
+    EXPECT_THROW(lengthProjection(pos, {0, 3}, rest), ValueError);
+}
+
+TEST(PostProcess, NoSampleStaysInsideTheColliderAndLengthsHold) {
+    testgeo::SphereSdf head{{0, 0, 0}, 1.0};
+    // Roots on the sphere, strands that dive into it (as interpolation between guides on
+    // opposite sides of a head does).
+    Polylines p;
+    std::mt19937_64 rng(2);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (int s = 0; s < 300; ++s) {
+        Vec3d n = normalizedOr(Vec3d(U(rng), U(rng), std::fabs(U(rng)) + 0.2), Vec3d(0, 0, 1));
+        Vec3d dive = normalizedOr(Vec3d(U(rng), U(rng), U(rng)) * 0.5 - n, -n);
+        for (int j = 0; j < 12; ++j) {
+            p.positions.push_back(Vec3f(n + dive * (0.06 * j)));
+            p.rest.push_back(j ? 0.06f : 0.0f);
+        }
+        p.offsets.push_back(uint32_t(p.positions.size()));
+    }
+    SignedDistance sdf = head;
+    PostProcessOptions opt;
+    opt.margin = 0.01;
+    opt.maxIterations = 8;
+    PostProcessReport rep = postProcess(p.positions, p.offsets, p.rest, &sdf, opt);
+    EXPECT_TRUE(rep.lengthsRun);
+    EXPECT_TRUE(rep.collisionsRun);
+    EXPECT_GT(rep.samplesPushed, 1000u);
+    for (size_t s = 0; s + 1 < p.offsets.size(); ++s)
+        for (uint32_t i = p.offsets[s] + 1; i < p.offsets[s + 1]; ++i)
+            ASSERT_GE(head(Vec3d(p.positions[i]), nullptr), opt.margin - opt.collisionTolerance)
+                << "strand " << s << " sample " << i - p.offsets[s];
+    EXPECT_GE(rep.minSignedDistance, opt.margin - opt.collisionTolerance);
+    EXPECT_TRUE(rep.converged) << rep.iterations << " rounds, length error " << rep.maxLengthError;
+    EXPECT_LE(maxLengthError(p.positions, p.offsets, p.rest), opt.lengthTolerance);
+}
+
+TEST(PostProcess, EvenWithOneRoundEverySampleEndsOutside) {
+    testgeo::SphereSdf head{{0, 0, 0}, 1.0};
+    Polylines p;
+    for (int j = 0; j < 30; ++j) {  // straight through the centre
+        p.positions.push_back(Vec3f(0, 0, float(1.0 - 0.1 * j)));
+        p.rest.push_back(j ? 0.1f : 0.0f);
+    }
+    p.offsets.push_back(30);
+    SignedDistance sdf = head;
+    PostProcessOptions opt;
+    opt.maxIterations = 1;
+    opt.margin = 0.02;
+    PostProcessReport rep = postProcess(p.positions, p.offsets, p.rest, &sdf, opt);
+    for (size_t i = 1; i < p.positions.size(); ++i)
+        ASSERT_GE(head(Vec3d(p.positions[i]), nullptr), opt.margin - 1e-6);
+    EXPECT_EQ(rep.iterations, 1);
+}
+
+TEST(PostProcess, StagesAreSkippedWhenNotNeeded) {
+    Polylines p = randomPolylines(20, 6, 3);
+    std::vector<Vec3f> before = p.positions;
+    PostProcessReport none = postProcess(p.positions, p.offsets, {}, nullptr);
+    EXPECT_FALSE(none.lengthsRun);
+    EXPECT_FALSE(none.collisionsRun);
+    EXPECT_EQ(p.positions, before);
+    PostProcessReport len = postProcess(p.positions, p.offsets, p.rest, nullptr);
+    EXPECT_TRUE(len.lengthsRun);
+    EXPECT_FALSE(len.collisionsRun);
+    EXPECT_TRUE(len.converged);
+    EXPECT_LT(len.maxLengthError, 1e-5);
+    // A collider far away changes nothing once lengths hold.
+    SignedDistance far = testgeo::SphereSdf{{100, 0, 0}, 1};
+    std::vector<Vec3f> fixed = p.positions;
+    PostProcessReport rep = postProcess(p.positions, p.offsets, p.rest, &far);
+    EXPECT_EQ(rep.samplesPushed, 0u);
+    for (size_t i = 0; i < fixed.size(); ++i) ASSERT_LT(distance(Vec3d(fixed[i]), Vec3d(p.positions[i])), 1e-5);
+    PostProcessOptions off;
+    off.collisions = false;
+    off.lengths = false;
+    EXPECT_FALSE(postProcess(p.positions, p.offsets, p.rest, &far, off).collisionsRun);
+}
+
+TEST(PostProcess, BadInputAndCancel) {
+    Polylines p = randomPolylines(5, 4, 4);
+    PostProcessOptions bad;
+    bad.margin = -1;
+    EXPECT_THROW(postProcess(p.positions, p.offsets, p.rest, nullptr, bad), ValueError);
+    bad = {};
+    bad.maxIterations = 0;
+    EXPECT_THROW(postProcess(p.positions, p.offsets, p.rest, nullptr, bad), ValueError);
+    std::vector<float> negative = p.rest;
+    negative[2] = -0.1f;
+    EXPECT_THROW(postProcess(p.positions, p.offsets, negative, nullptr), ValueError);
+    std::vector<Vec3f> nan = p.positions;
+    nan[3].x = NAN;
+    EXPECT_THROW(postProcess(nan, p.offsets, p.rest, nullptr), ValueError);
+    Progress progress;
+    progress.requestCancel();
+    EXPECT_THROW(postProcess(p.positions, p.offsets, p.rest, nullptr, {}, &progress), Cancelled);
+    EXPECT_EQ(uniformOffsets(3, 4), (std::vector<uint32_t>{0, 4, 8, 12}));
+}
