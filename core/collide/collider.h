@@ -25,6 +25,9 @@ public:
     void setTransform(const RigidTransform& t) { mWorldFromRest = t; mRestFromWorld = t.inverse(); }
     const RigidTransform& transform() const { return mWorldFromRest; }
     const std::string& name() const { return mName; }
+    /// Bounds of the solid in its rest frame (scene units); empty when unbounded or unknown.
+    /// Used to tell a teleport (a jump larger than any plausible motion) from fast motion.
+    virtual Box3d restBounds() const { return {}; }
     void setName(std::string n) { mName = std::move(n); }
 
 protected:

@@ -40,6 +40,24 @@ struct ColliderDesc {
     RigidMotion motion;          ///< for Own
 };
 
+/// How dense hair is made from guides (the `upres` section of a scene file).
+struct UpresSettings {
+    std::string groomRole = "dense";  ///< "dense": the groom is the dense hair, guides are
+                                      ///< chosen from it; "guides": the groom is the guides and
+                                      ///< dense strands are grown from them
+    uint32_t denseCount = 10000;      ///< strands to grow when groomRole is "guides"
+    double guideRatio = 0.1;          ///< guides / dense strands when choosing guides (0, 1]
+    std::string guideSelection = "farthest";  ///< "farthest" (UV farthest-point) or "grid"
+    int lrSize = 16;                  ///< low-resolution grid, texels per side
+    int hrSize = 32;                  ///< high-resolution grid, texels per side (2x or 4x lr)
+    std::string method = "sr";        ///< default method of hairsr-bake / upres
+    std::filesystem::path model;      ///< SR model file; empty = the shipped default model
+    double scalpRadius = 0;           ///< scene units: scalp faces within this of a root when
+                                      ///< the scalp is found on a head mesh; 0 = automatic
+    std::string parameterization = "lscm";  ///< "lscm" or "arap"
+    uint64_t seed = 1;                ///< guide choice, grown roots, follow offsets
+};
+
 struct SceneDesc {
     std::filesystem::path file;       ///< the scene file itself (empty when built in code)
     MeshSource scalp;                 ///< the scalp patch (or a head mesh it is found on)
@@ -53,6 +71,7 @@ struct SceneDesc {
     uint32_t samples = 0;             ///< resample strands to this many points; 0 = keep
     std::filesystem::path output;     ///< default output cache
     SimParams sim;
+    UpresSettings upres;
 
     int frameCount() const { return frameEnd - frameStart + 1; }
     /// The transform of a collider at `frame` (rest pose to world).

@@ -19,7 +19,8 @@ struct SimParams {
     int substeps = 4;                 ///< solver steps per frame [1, 1000]
     int iterations = 2;               ///< shape-constraint iterations per substep [1, 100]
     // DFTL.
-    double damping = 0.9;             ///< s_damping of the DFTL velocity correction [0, 1]
+    double damping = 0.9;             ///< s_damping: fraction of a particle's velocity relative
+                                      ///< to its parent kept per frame (1 = undamped) [0, 1]
     // Shape.
     double bendStiffness = 0.5;       ///< local shape (bending) constraint weight [0, 1]
     double globalShape = 0.0;         ///< pull toward the rest shape in the root frame [0, 1]
@@ -40,6 +41,11 @@ struct SimParams {
     double hairRepulsion = 0.0;       ///< repulsion along the density gradient, m/s [0, 100]
     double gridCell = 0.01;           ///< grid cell size, m (0, 10]
     int threads = 0;                  ///< worker threads; 0 = all cores [0, 1024]
+    // Safety.
+    double maxSpeed = 200.0;          ///< particle speeds are clamped to this, m/s [0.01, 1e5]
+    double teleportSpeed = 100.0;     ///< a root or collider moving faster than this in one
+                                      ///< frame teleports: the groom is carried rigidly, m/s
+                                      ///< [0.01, 1e6]
 
     /// Calls `v(name, field, unit, min, max)` for every field, in declaration order.
     /// Vec3d fields are passed with min = max = 0 (unbounded); bools with 0, 1.
@@ -63,6 +69,8 @@ struct SimParams {
         v("hair_repulsion", hairRepulsion, "m/s", 0, 100);
         v("grid_cell", gridCell, "m", 1e-6, 10);
         v("threads", threads, "", 0, 1024);
+        v("max_speed", maxSpeed, "m/s", 0.01, 1e5);
+        v("teleport_speed", teleportSpeed, "m/s", 0.01, 1e6);
     }
     template <class Visitor>
     void visitFields(Visitor&& v) const { const_cast<SimParams*>(this)->visitFields(v); }

@@ -299,6 +299,37 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
             throw ValueError(file.string() + ": " + e.what());
         }
     }
+    if (const json* u = r.get("upres")) {
+        ObjectReader ur(*u, "upres", file);
+        UpresSettings& up = s.upres;
+        up.groomRole = ur.string("groom_role", up.groomRole);
+        if (up.groomRole != "dense" && up.groomRole != "guides")
+            ur.fail("upres.groom_role", "must be \"dense\" or \"guides\", got \"" + up.groomRole + "\"");
+        int dense = ur.integer("dense_count", int(up.denseCount));
+        if (dense < 1 || dense > 50000000) ur.fail("upres.dense_count", "must be between 1 and 50,000,000");
+        up.denseCount = uint32_t(dense);
+        up.guideRatio = ur.number("guide_ratio", up.guideRatio);
+        if (!(up.guideRatio > 0 && up.guideRatio <= 1)) ur.fail("upres.guide_ratio", "must be in (0, 1]");
+        up.guideSelection = ur.string("guide_selection", up.guideSelection);
+        if (up.guideSelection != "farthest" && up.guideSelection != "grid")
+            ur.fail("upres.guide_selection", "must be \"farthest\" or \"grid\"");
+        up.lrSize = ur.integer("lr_size", up.lrSize);
+        up.hrSize = ur.integer("hr_size", up.hrSize);
+        if (up.lrSize < 2 || up.lrSize > 1024) ur.fail("upres.lr_size", "must be between 2 and 1024 texels");
+        if (up.hrSize != 2 * up.lrSize && up.hrSize != 4 * up.lrSize)
+            ur.fail("upres.hr_size", "must be 2 or 4 times upres.lr_size (" + std::to_string(up.lrSize) + ")");
+        up.method = ur.string("method", up.method);
+        up.model = ur.filePath("model", false);
+        up.scalpRadius = ur.number("scalp_radius", up.scalpRadius);
+        if (up.scalpRadius < 0) ur.fail("upres.scalp_radius", "must be >= 0 (scene units; 0 = automatic)");
+        up.parameterization = ur.string("parameterization", up.parameterization);
+        if (up.parameterization != "lscm" && up.parameterization != "arap")
+            ur.fail("upres.parameterization", "must be \"lscm\" or \"arap\"");
+        int seed = ur.integer("seed", int(up.seed));
+        if (seed < 0) ur.fail("upres.seed", "must be >= 0");
+        up.seed = uint64_t(seed);
+        ur.finish();
+    }
     s.output = r.filePath("output", false);
     r.finish();
     return s;
@@ -377,6 +408,12 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
     json sim = json::object();
     s.sim.visitFields(SimFieldWriter{sim});
     j["sim"] = sim;
+    const UpresSettings& up = s.upres;
+    j["upres"] = {{"groom_role", up.groomRole}, {"dense_count", up.denseCount}, {"guide_ratio", up.guideRatio},
+                  {"guide_selection", up.guideSelection}, {"lr_size", up.lrSize}, {"hr_size", up.hrSize},
+                  {"method", up.method}, {"scalp_radius", up.scalpRadius},
+                  {"parameterization", up.parameterization}, {"seed", up.seed}};
+    if (!up.model.empty()) j["upres"]["model"] = relPath(up.model, base);
     if (!s.output.empty()) j["output"] = relPath(s.output, base);
     return j.dump(2) + "\n";
 }

@@ -1,10 +1,14 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-add_library(hairsr_cli STATIC cli_progress.cpp)
+# The command-line tools. hairsr_cli holds what both tools share: progress output, the scene
+# run context, guide caches, the SR stage.
+add_library(hairsr_cli STATIC cli_progress.cpp cli_util.cpp run_context.cpp guide_source.cpp sr_bridge.cpp)
 target_include_directories(hairsr_cli PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(hairsr_cli PUBLIC hairsr_base CLI11::CLI11)
+target_compile_definitions(hairsr_cli PRIVATE HAIRSR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(hairsr_cli PUBLIC hairsr_base hairsr_pipeline hairsr_io_scene_data hairsr_io_alembic
+  CLI11::CLI11 TBB::tbb)
 
-add_executable(hairsr hairsr_main.cpp cmd_info.cpp cmd_convert.cpp cmd_scene.cpp)
+add_executable(hairsr hairsr_main.cpp cmd_info.cpp cmd_convert.cpp cmd_scene.cpp cmd_sim.cpp cmd_upres.cpp cmd_gi.cpp)
 target_link_libraries(hairsr PRIVATE hairsr_cli hairsr_strand hairsr_io_scene hairsr_io_curves
-  hairsr_io_mesh hairsr_io_alembic nlohmann_json::nlohmann_json)
+  hairsr_io_mesh hairsr_io_image nlohmann_json::nlohmann_json)
 add_executable(hairsr-bake bake_main.cpp)
 target_link_libraries(hairsr-bake PRIVATE hairsr_cli)

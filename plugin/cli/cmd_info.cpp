@@ -115,8 +115,11 @@ int runInfo(const std::string& file, bool asJson, const std::string& format, dou
             static const char* meshExt[] = {".ply", ".fbx", ".gltf", ".glb", ".stl", ".dae", ".3ds", ".off"};
             for (const char* e : meshExt) isMesh = isMesh || ext == e;
             if (ext == ".obj") {
-                StrandSet lines = readPolylines(path);
-                isMesh = lines.strandCount() == 0;
+                try {
+                    isMesh = readPolylines(path).strandCount() == 0;
+                } catch (const Error&) {
+                    isMesh = true;  // no polylines: a mesh (readMesh reports what is wrong)
+                }
             }
         }
         if (isMesh) {

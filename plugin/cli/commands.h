@@ -23,6 +23,9 @@ struct GlobalOptions {
 void registerInfo(CLI::App& app, GlobalOptions& g);
 void registerConvert(CLI::App& app, GlobalOptions& g);
 void registerScene(CLI::App& app, GlobalOptions& g);
+void registerSim(CLI::App& app, GlobalOptions& g);
+void registerUpres(CLI::App& app, GlobalOptions& g);
+void registerGi(CLI::App& app, GlobalOptions& g);
 
 /// Adds --threads, --progress, -q, -v to a (sub)command.
 void addCommonOptions(CLI::App& cmd, GlobalOptions& g);

@@ -17,6 +17,9 @@ int main(int argc, char** argv) {
     registerInfo(app, g);
     registerConvert(app, g);
     registerScene(app, g);
+    registerSim(app, g);
+    registerUpres(app, g);
+    registerGi(app, g);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,176 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// hairsr_bench_sim: cost per frame of the DFTL solver against strand count, substeps,
+// collisions (none, analytic sphere + capsule, OpenVDB mesh level set) and hair-hair
+// interaction. Prints a Markdown table of medians over repeats; asserts nothing.
+//
+//   hairsr_bench_sim [--strands 1000,10000,100000] [--samples 32] [--frames 3] [--repeats 3]
+//                    [--threads 0]
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "core/collide/analytic.h"
+#include "core/collide/mesh_level_set.h"
+#include "core/sim/solver.h"
+
+using namespace hairsr;
+
+namespace {
+
+// Roots spread over the top half of a 0.1 m ball (a head), strands 0.25 m growing outward
+// and down.
+StrandSet groom(int strands, int samples) {
+    StrandSet g;
+    std::vector<Vec3f> pts(static_cast<size_t>(samples));
+    const double golden = M_PI * (3 - std::sqrt(5.0));
+    for (int s = 0; s < strands; ++s) {
+        const double y = 1 - (s + 0.5) / strands;  // (0, 1]: upper hemisphere
+        const double r = std::sqrt(1 - y * y);
+        const Vec3d n(r * std::cos(golden * s), y, r * std::sin(golden * s));
+        const Vec3d root = n * 0.1005;
+        const Vec3d dir = normalizedOr(n + Vec3d(0, -0.8, 0), Vec3d(0, -1, 0));
+        for (int i = 0; i < samples; ++i) pts[size_t(i)] = Vec3f(root + dir * (0.25 * i / (samples - 1)));
+        g.addStrand(pts.data(), uint32_t(samples));
+    }
+    return g;
+}
+
+TriMesh icosphere(double radius, int levels) {
+    const double t = (1 + std::sqrt(5.0)) / 2;
+    std::vector<Vec3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
+                            {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
+    for (auto& p : v) p = p / length(p);
+    std::vector<std::array<int32_t, 3>> f = {
+        {0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+        {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
+        {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+    for (int l = 0; l < levels; ++l) {
+        std::map<std::pair<int, int>, int> mid;
+        auto m = [&](int a, int b) {
+            auto k = std::make_pair(std::min(a, b), std::max(a, b));
+            auto it = mid.find(k);
+            if (it != mid.end()) return it->second;
+            Vec3d c = (v[size_t(a)] + v[size_t(b)]) * 0.5;
+            v.push_back(c / length(c));
+            return mid[k] = int(v.size() - 1);
+        };
+        std::vector<std::array<int32_t, 3>> g;
+        for (auto& tr : f) {
+            int a = m(tr[0], tr[1]), b = m(tr[1], tr[2]), c = m(tr[2], tr[0]);
+            g.push_back({tr[0], a, c}); g.push_back({tr[1], b, a});
+            g.push_back({tr[2], c, b}); g.push_back({a, b, c});
+        }
+        f.swap(g);
+    }
+    TriMesh mesh;
+    mesh.name = "head";
+    for (auto& p : v) mesh.vertices.push_back(Vec3f(p * radius));
+    mesh.triangles = f;
+    return mesh;
+}
+
+std::vector<int> parseList(const char* s) {
+    std::vector<int> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ',')) out.push_back(std::atoi(item.c_str()));
+    return out;
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v.empty() ? 0 : v[v.size() / 2];
+}
+
+std::string cpuModel() {
+    std::ifstream f("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(f, line))
+        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+    return "unknown";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    std::vector<int> strandCounts = {1000, 10000, 100000};
+    int samples = 32, frames = 3, repeats = 3, threads = 0;
+    for (int i = 1; i + 1 < argc; i += 2) {
+        if (!std::strcmp(argv[i], "--strands")) strandCounts = parseList(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--samples")) samples = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
+        else { std::fprintf(stderr, "unknown option %s\n", argv[i]); return 2; }
+    }
+    std::printf("Machine: %s, %u hardware threads; threads=%d (0 = all)\n\n", cpuModel().c_str(),
+                std::thread::hardware_concurrency(), threads);
+    std::printf("| strands | samples | substeps | collisions | hair-hair | ms/frame (median) | "
+                "predict | hair-hair grid | shape | FTL+collide | velocity |\n");
+    std::printf("|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|\n");
+    const char* collNames[] = {"none", "sphere+capsule", "mesh (VDB, 2 mm)"};
+    const TriMesh head = icosphere(0.1, 4);
+    for (int strands : strandCounts) {
+        const StrandSet g = groom(strands, samples);
+        for (int substeps : {1, 4}) {
+            for (int coll = 0; coll < 3; ++coll) {
+                for (int hh = 0; hh < 2; ++hh) {
+                    SimParams p;
+                    p.substeps = substeps;
+                    p.threads = threads;
+                    p.hairHair = hh == 1;
+                    p.hairRepulsion = 0.2;
+                    p.gridCell = 0.01;
+                    std::vector<double> perFrame;
+                    SolverStats sum;
+                    for (int r = 0; r < repeats; ++r) {
+                        ColliderSet cs;
+                        if (coll == 1) {
+                            cs.add(std::make_unique<SphereCollider>(Vec3d(), 0.1));
+                            cs.add(std::make_unique<CapsuleCollider>(Vec3d(0, -0.1, 0),
+                                                                     Vec3d(0, -0.3, 0.02), 0.05));
+                        } else if (coll == 2) {
+                            cs.add(makeMeshCollider(head, 0.002));
+                        }
+                        Solver sim(g, p, 1.0, 24);
+                        if (!cs.empty()) sim.setColliders(&cs);
+                        std::vector<RigidTransform> ct(cs.size());
+                        auto headAt = [](int f) {
+                            return RigidTransform{Quatd::fromAxisAngle({0, 1, 0.2}, 2.0 * f / 24), {}};
+                        };
+                        sim.stepFrame(headAt(1), std::vector<RigidTransform>(cs.size(), headAt(1)));
+                        sim.resetStats();
+                        const auto t0 = std::chrono::steady_clock::now();
+                        for (int f = 2; f < 2 + frames; ++f)
+                            sim.stepFrame(headAt(f), std::vector<RigidTransform>(cs.size(), headAt(f)));
+                        const double ms = std::chrono::duration<double, std::milli>(
+                                              std::chrono::steady_clock::now() - t0).count();
+                        perFrame.push_back(ms / frames);
+                        const SolverStats& s = sim.stats();
+                        sum.predictMs += s.predictMs / frames / repeats;
+                        sum.hairHairMs += s.hairHairMs / frames / repeats;
+                        sum.shapeMs += s.shapeMs / frames / repeats;
+                        sum.projectMs += s.projectMs / frames / repeats;
+                        sum.velocityMs += s.velocityMs / frames / repeats;
+                    }
+                    std::printf("| %d | %d | %d | %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
+                                strands, samples, substeps, collNames[coll], hh ? "on" : "off",
+                                median(perFrame), sum.predictMs, sum.hairHairMs, sum.shapeMs,
+                                sum.projectMs, sum.velocityMs);
+                    std::fflush(stdout);
+                }
+            }
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,191 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// OpenVDB leaf: mesh -> signed distance grid with a filled interior, trilinear queries.
+#include "core/collide/mesh_level_set.h"
+
+#include <openvdb/openvdb.h>
+#include <openvdb/tools/ChangeBackground.h>
+#include <openvdb/tools/MeshToVolume.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <sstream>
+
+#include "core/base/error.h"
+
+namespace hairsr {
+
+namespace {
+
+std::once_flag gVdbInit;
+
+class ProgressInterrupter : public openvdb::util::NullInterrupter {
+public:
+    explicit ProgressInterrupter(Progress* p) : mProgress(p) {}
+    bool wasInterrupted(int = -1) override { return mProgress && mProgress->cancelled(); }
+
+private:
+    Progress* mProgress;
+};
+
+class MeshLevelSetCollider : public Collider {
+public:
+    MeshLevelSetCollider(openvdb::FloatGrid::Ptr grid, const Vec3d& origin, double voxel,
+                         const Box3d& bounds)
+        : mGrid(std::move(grid)), mOrigin(origin), mVoxel(voxel), mBounds(bounds) {
+        mBackground = double(mGrid->background());
+        mSearch = mBounds;
+        const double pad = mBackground;
+        mSearch.min -= Vec3d(pad, pad, pad);
+        mSearch.max += Vec3d(pad, pad, pad);
+    }
+
+    Box3d restBounds() const override { return mBounds; }
+
+protected:
+    double restSignedDistance(const Vec3d& pw, Vec3d* normal) const override {
+        // Far from the solid: the distance to the padded bounds is a safe lower bound.
+        Vec3d out(std::max({mSearch.min.x - pw.x, 0.0, pw.x - mSearch.max.x}),
+                  std::max({mSearch.min.y - pw.y, 0.0, pw.y - mSearch.max.y}),
+                  std::max({mSearch.min.z - pw.z, 0.0, pw.z - mSearch.max.z}));
+        const double outside = length(out);
+        if (outside > 0) {
+            if (normal) *normal = normalizedOr(pw - mBounds.center(), Vec3d(0, 1, 0));
+            return outside + mBackground;
+        }
+        // Index space of the grid (voxel centres at integer coordinates).
+        const Vec3d p = (pw - mOrigin) / mVoxel;
+        const double fx = std::floor(p.x), fy = std::floor(p.y), fz = std::floor(p.z);
+        const double tx = p.x - fx, ty = p.y - fy, tz = p.z - fz;
+        const openvdb::Coord c0{int(fx), int(fy), int(fz)};
+        // An unregistered accessor: cheap to make per query and safe for concurrent reads.
+        openvdb::tree::ValueAccessor<const openvdb::FloatTree, false> acc(mGrid->constTree());
+        double v[2][2][2];
+        for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j)
+                for (int k = 0; k < 2; ++k)
+                    v[i][j][k] = double(acc.getValue(c0.offsetBy(i, j, k)));
+        auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
+        const double x00 = lerp(v[0][0][0], v[1][0][0], tx), x10 = lerp(v[0][1][0], v[1][1][0], tx);
+        const double x01 = lerp(v[0][0][1], v[1][0][1], tx), x11 = lerp(v[0][1][1], v[1][1][1], tx);
+        const double y0 = lerp(x00, x10, ty), y1 = lerp(x01, x11, ty);
+        const double d = lerp(y0, y1, tz);
+        if (normal) {
+            // Gradient of the trilinear interpolant.
+            const double gx = lerp(lerp(v[1][0][0] - v[0][0][0], v[1][1][0] - v[0][1][0], ty),
+                                   lerp(v[1][0][1] - v[0][0][1], v[1][1][1] - v[0][1][1], ty), tz);
+            const double gy = lerp(lerp(v[0][1][0] - v[0][0][0], v[1][1][0] - v[1][0][0], tx),
+                                   lerp(v[0][1][1] - v[0][0][1], v[1][1][1] - v[1][0][1], tx), tz);
+            const double gz = y1 - y0;
+            Vec3d g(gx, gy, gz);
+            if (lengthSquared(g) < 1e-24) {
+                // Flat spot (a medial plane, or the background outside the band): fall back
+                // to central differences one voxel apart, then to the direction from the centre.
+                auto at = [&](int dx, int dy, int dz) {
+                    return double(acc.getValue(openvdb::Coord(int(std::lround(p.x)) + dx,
+                                                              int(std::lround(p.y)) + dy,
+                                                              int(std::lround(p.z)) + dz)));
+                };
+                g = Vec3d(at(1, 0, 0) - at(-1, 0, 0), at(0, 1, 0) - at(0, -1, 0),
+                          at(0, 0, 1) - at(0, 0, -1));
+            }
+            *normal = normalizedOr(g, normalizedOr(pw - mBounds.center(), Vec3d(0, 1, 0)));
+        }
+        return d;
+    }
+
+private:
+    openvdb::FloatGrid::Ptr mGrid;
+    Vec3d mOrigin;      // rest-frame position of index (0,0,0)
+    double mVoxel;
+    Box3d mBounds;      // mesh bounds, rest frame
+    Box3d mSearch;      // bounds padded by the band
+    double mBackground;
+};
+
+}  // namespace
+
+std::unique_ptr<Collider> makeMeshCollider(const TriMesh& mesh, const MeshColliderOptions& o,
+                                           Progress* progress) {
+    const std::string where = "mesh collider '" + mesh.name + "'";
+    mesh.validate(where);
+    if (mesh.triangles.empty()) throw ValueError(where + ": the mesh has no triangles");
+    if (!(std::isfinite(o.voxelSize) && o.voxelSize > 0)) {
+        std::ostringstream os;
+        os << where << ": voxel size = " << o.voxelSize << " scene units must be finite and > 0";
+        throw ValueError(os.str());
+    }
+    if (!(o.bandVoxels >= 1 && o.bandVoxels <= 100))
+        throw ValueError(where + ": band = " + std::to_string(o.bandVoxels) +
+                         " voxels is outside [1, 100]");
+    Box3d bounds;
+    for (const Vec3f& v : mesh.vertices) bounds.extend(Vec3d(v));
+    const Vec3d size = bounds.size();
+    const double cells = (size.x / o.voxelSize + 2 * o.bandVoxels + 2) *
+                         (size.y / o.voxelSize + 2 * o.bandVoxels + 2) *
+                         (size.z / o.voxelSize + 2 * o.bandVoxels + 2);
+    if (cells > double(o.maxVoxels)) {
+        std::ostringstream os;
+        os << where << ": voxel size " << o.voxelSize << " scene units gives about " << cells
+           << " voxels over bounds " << size.x << " x " << size.y << " x " << size.z
+           << " (limit " << o.maxVoxels << "); use a larger voxel size";
+        throw ValueError(os.str());
+    }
+    std::call_once(gVdbInit, [] { openvdb::initialize(); });
+
+    // Build in index space about the bounds' centre, so a mesh 10^4 units from the origin
+    // keeps full float precision in the grid.
+    const Vec3d origin = bounds.center();
+    std::vector<openvdb::Vec3s> points(mesh.vertices.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+        const Vec3d q = (Vec3d(mesh.vertices[i]) - origin) / o.voxelSize;
+        points[i] = openvdb::Vec3s(float(q.x), float(q.y), float(q.z));
+    }
+    std::vector<openvdb::Vec3I> tris(mesh.triangles.size());
+    for (size_t i = 0; i < tris.size(); ++i)
+        tris[i] = openvdb::Vec3I(uint32_t(mesh.triangles[i][0]), uint32_t(mesh.triangles[i][1]),
+                                 uint32_t(mesh.triangles[i][2]));
+    openvdb::FloatGrid::Ptr grid;
+    ProgressInterrupter interrupter(progress);
+    try {
+        auto xform = openvdb::math::Transform::createLinearTransform(1.0);
+        openvdb::tools::QuadAndTriangleDataAdapter<openvdb::Vec3s, openvdb::Vec3I> adapter(points,
+                                                                                          tris);
+        grid = openvdb::tools::meshToVolume<openvdb::FloatGrid>(
+            interrupter, adapter, *xform, float(o.bandVoxels), std::numeric_limits<float>::max());
+    } catch (const openvdb::Exception& e) {
+        throw ValueError(where + ": OpenVDB failed to build the level set: " + e.what());
+    } catch (const std::bad_alloc&) {
+        throw ValueError(where + ": out of memory building the level set; use a larger voxel size");
+    }
+    checkCancelled(progress);
+    if (!grid) throw ValueError(where + ": OpenVDB returned no level set");
+    // Values are in index units (voxels): scale to scene units once, here.
+    // A closed mesh has voxels deeper than a voxel and a half inside; the sign flood of an
+    // open patch leaves at most a sliver of spurious negative values next to it.
+    int64_t deepInside = 0;
+    for (auto it = grid->tree().beginValueOn(); it; ++it) {
+        if (*it < -1.5f) ++deepInside;
+        it.setValue(*it * float(o.voxelSize));
+    }
+    const bool anyInside = deepInside > 0;
+    // Inactive tiles and voxels hold +/- background; rescale it too.
+    const float bg = grid->background();
+    openvdb::tools::changeBackground(grid->tree(), bg * float(o.voxelSize));
+    if (!anyInside)
+        throw ValueError(where + ": the mesh encloses no volume at voxel size " +
+                         std::to_string(o.voxelSize) + " scene units (is it closed?)");
+    auto c = std::make_unique<MeshLevelSetCollider>(grid, origin, o.voxelSize, bounds);
+    c->setName(mesh.name);
+    return c;
+}
+
+std::unique_ptr<Collider> makeMeshCollider(const TriMesh& mesh, double voxelSize,
+                                           Progress* progress) {
+    MeshColliderOptions o;
+    o.voxelSize = voxelSize;
+    return makeMeshCollider(mesh, o, progress);
+}
+
+}  // namespace hairsr

@@ -1,0 +1,39 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Mesh colliders as OpenVDB level sets (Museth 2013, "VDB: High-resolution sparse volumes
+// with dynamic topology"; the mesh conversion of Museth et al.). The signed distance is built
+// once in the mesh's rest frame; a rigidly moving collider transforms the query points.
+//
+// The interior is filled completely (not only a narrow band), so a point deep inside, one
+// that tunnelled through the surface in a large step, still gets the right sign, the right
+// distance and a gradient that points out. Outside the exterior band the answer is a lower
+// bound of the distance (at least the band width, or the distance to the grid's bounds),
+// which is all a collider needs there. OpenVDB stays inside mesh_level_set.cpp.
+#pragma once
+
+#include <memory>
+
+#include "core/base/progress.h"
+#include "core/base/tri_mesh.h"
+#include "core/collide/collider.h"
+
+namespace hairsr {
+
+struct MeshColliderOptions {
+    double voxelSize = 0;     ///< voxel edge, scene units (> 0); about 1/100 of the head size
+    double bandVoxels = 3;    ///< exterior band, voxels [1, 100]; must exceed the collision
+                              ///< margin, or contacts within the margin are missed
+    int64_t maxVoxels = int64_t(512) * 512 * 512;  ///< refuse grids whose bounds hold more
+};
+
+/// Builds a level-set collider from a closed triangle mesh in scene units (its rest pose).
+/// Throws ValueError for an invalid or empty mesh, a bad voxel size, a grid over
+/// `maxVoxels`, or a mesh that encloses no volume (an open patch); Cancelled when
+/// `progress` asks. The collider's name is the mesh's name.
+std::unique_ptr<Collider> makeMeshCollider(const TriMesh& mesh, const MeshColliderOptions& options,
+                                           Progress* progress = nullptr);
+
+/// Same with default options and the given voxel size in scene units.
+std::unique_ptr<Collider> makeMeshCollider(const TriMesh& mesh, double voxelSize,
+                                           Progress* progress = nullptr);
+
+}  // namespace hairsr

@@ -1,0 +1,57 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "core/pipeline/colliders.h"
+
+#include <algorithm>
+
+#include "core/base/error.h"
+#include "core/collide/analytic.h"
+#include "core/collide/mesh_level_set.h"
+
+namespace hairsr {
+
+double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene) {
+    const Vec3f e = mesh.bounds().size();
+    const double extent = std::max({double(e.x), double(e.y), double(e.z)});
+    const double margin = scene.sim.collisionMargin / scene.metresPerUnit;
+    return std::max(extent / 160.0, margin * 0.5);
+}
+
+ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& meshes,
+                           Progress* progress) {
+    ColliderSet set;
+    for (size_t i = 0; i < scene.colliders.size(); ++i) {
+        checkCancelled(progress);
+        const ColliderDesc& c = scene.colliders[i];
+        const std::string name = c.name.empty() ? "colliders[" + std::to_string(i) + "]" : c.name;
+        std::unique_ptr<Collider> col;
+        try {
+            switch (c.shape) {
+            case ColliderShape::Sphere: col = std::make_unique<SphereCollider>(c.center, c.radius); break;
+            case ColliderShape::Capsule: col = std::make_unique<CapsuleCollider>(c.a, c.b, c.radius); break;
+            case ColliderShape::Mesh: {
+                if (i >= meshes.size() || meshes[i].triangleCount() == 0)
+                    throw ValueError("its mesh is empty");
+                col = makeMeshCollider(meshes[i], defaultVoxelSize(meshes[i], scene), progress);
+                break;
+            }
+            }
+        } catch (const ValueError& e) {
+            throw ValueError("collider " + name + ": " + e.what());
+        }
+        col->setName(name);
+        col->setTransform(scene.colliderTransform(c, scene.frameStart));
+        set.add(std::move(col));
+        reportProgress(progress, "colliders", int64_t(i + 1), int64_t(scene.colliders.size()));
+    }
+    set.resetPrevious();
+    return set;
+}
+
+std::vector<RigidTransform> colliderTransforms(const SceneDesc& scene, double frame) {
+    std::vector<RigidTransform> t;
+    t.reserve(scene.colliders.size());
+    for (const ColliderDesc& c : scene.colliders) t.push_back(scene.colliderTransform(c, frame));
+    return t;
+}
+
+}  // namespace hairsr

@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// One dense frame from one frame of simulated guides: the chosen method (DESIGN.md section 5),
+// then the post-process (length projection, collision projection against the scene's colliders
+// posed at that frame). Stateless per frame, so frames can be made in any order (farm chunks).
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/collide/collider_set.h"
+#include "core/pipeline/groom_setup.h"
+#include "core/upres/post_process.h"
+
+namespace hairsr {
+
+/// The super-resolution step: an HR deformation field from an LR one (the network). The
+/// pipeline passes the Upres object so the function can read masks and guide layout.
+using SuperResolve = std::function<GeometryImage(const GeometryImage& lr, const Upres& upres)>;
+
+/// A method as the command line names it: every UpresMethod name, plus "sr" (the network).
+struct DenseMethod {
+    std::string name;           ///< "interp", "interp-ftl", "follow", "paper", "paper-tri",
+                                ///< "delaunay", "field", "sr"
+    bool isSr = false;
+    UpresMethod upres = UpresMethod::Field;
+    /// Throws ValueError listing the valid names.
+    static DenseMethod parse(const std::string& name);
+};
+
+struct DenseFrameStats {
+    double upresMs = 0, srMs = 0, postMs = 0;
+    PostProcessReport post;
+};
+
+class DenseFrames {
+public:
+    /// `colliders` may be null or empty (then no collision stage). `sr` is needed for "sr".
+    /// The post-process (lengths, and collisions when there are colliders) runs for every
+    /// method but "interp" and "follow", which are the baselines as DCCs and TressFX give them.
+    DenseFrames(const SceneDesc& scene, const GroomSetup& groom, ColliderSet* colliders,
+                DenseMethod method, SuperResolve sr = {});
+
+    /// Dense positions [dense x samples] for `frame`, from guide positions [guides x samples]
+    /// (world). Poses the colliders at `frame`. Not thread-safe (colliders are posed).
+    std::vector<Vec3f> make(int frame, const std::vector<Vec3f>& guidePositions,
+                            DenseFrameStats* stats = nullptr, Progress* progress = nullptr);
+
+    const DenseMethod& method() const { return mMethod; }
+    bool lengthsStage() const { return mLengths; }
+    bool collisionsStage() const { return mCollisions; }
+
+private:
+    const SceneDesc& mScene;
+    const GroomSetup& mGroom;
+    ColliderSet* mColliders;
+    DenseMethod mMethod;
+    SuperResolve mSr;
+    bool mLengths = true, mCollisions = false;
+    SignedDistance mSdf;
+};
+
+}  // namespace hairsr

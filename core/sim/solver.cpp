@@ -1,0 +1,468 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Dynamic follow-the-leader solver (Mueller, Kim & Chentanez 2012); see solver.h for the step.
+#include "core/sim/solver.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "core/base/error.h"
+#include "core/sim/hair_grid.h"
+
+namespace hairsr {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+// Shortest rotation taking unit vector a to unit vector b.
+Quatd rotationBetween(const Vec3d& a, const Vec3d& b) {
+    const double c = dot(a, b);
+    if (c < -0.999999) {
+        Vec3d axis = cross(a, Vec3d(1, 0, 0));
+        if (lengthSquared(axis) < 1e-12) axis = cross(a, Vec3d(0, 1, 0));
+        return Quatd::fromAxisAngle(axis, M_PI);
+    }
+    const Vec3d x = cross(a, b);
+    return Quatd{1 + c, x.x, x.y, x.z}.normalized();
+}
+
+Vec3d clampLength(const Vec3d& v, double maxLen) {
+    const double l2 = lengthSquared(v);
+    if (l2 > maxLen * maxLen) return v * (maxLen / std::sqrt(l2));
+    return v;
+}
+
+// Smooth, deterministic turbulence in [-1, 1]^3 per component: products of travelling waves
+// about 0.4 m long. `p` in metres, `t` in seconds, `f` in Hz.
+Vec3d turbulenceField(const Vec3d& p, double t, double f) {
+    constexpr double k = 2 * M_PI / 0.4;
+    const double w = 2 * M_PI * f * t;
+    const double a = std::sin(k * (0.80 * p.x + 0.53 * p.y - 0.27 * p.z) + w + 0.3);
+    const double b = std::sin(k * (-0.31 * p.x + 0.72 * p.y + 0.62 * p.z) - 1.3 * w + 1.7);
+    const double c = std::sin(k * (0.45 * p.x - 0.37 * p.y + 0.81 * p.z) + 0.7 * w + 4.1);
+    const double d = std::cos(k * 0.6 * (p.x + p.y + p.z) - 0.9 * w + 2.3);
+    return {a * d, b * a, c * b};
+}
+
+bool finiteTransform(const RigidTransform& t) { return isFiniteTransform(t); }
+
+RigidTransform normalizedTransform(RigidTransform t) {
+    t.rotation = t.rotation.normalized();
+    return t;
+}
+
+}  // namespace
+
+struct Solver::Impl {
+    SimParams params;
+    double mpu = 1, fps = 24, frameDt = 1.0 / 24;
+    std::vector<uint32_t> offsets;
+    std::vector<Vec3d> rest;        // [points] rest pose, scene units
+    std::vector<Vec3d> restSeg;     // [points] rest segment vector ending at the point
+    std::vector<double> restLen;    // [points]
+    std::vector<Vec3d> x, v, vOut;  // state: positions, internal velocities, reported velocities
+    std::vector<Vec3d> p, corr;     // scratch: predicted positions, FTL corrections
+    std::vector<Vec3d> contactN;    // contact normal per point
+    std::vector<int32_t> contactWhich;  // collider index, -1 = no contact this substep
+    std::vector<int64_t> strandContacts;
+    std::vector<uint8_t> easing;    // 1 while a point that started inside a collider eases out
+    bool easeChecked = false;
+    RigidTransform root;
+    ColliderSet* colliders = nullptr;
+    std::unique_ptr<tbb::task_arena> arena;
+    HairGrid grid;
+    int64_t frame = 0, step = 0;
+    double time = 0;
+    SolverStats stats;
+
+    // Converted parameters, scene units.
+    Vec3d gravity, wind;
+    double turbulence = 0, margin = 0, maxSpeed = 1, teleportDist = 1, gridCell = 1;
+    double hairRepulsion = 0;
+    double bendPerIter = 0, globalPerStep = 0;
+
+    size_t strands() const { return offsets.size() - 1; }
+
+    template <class F>
+    void forStrands(F&& f) {
+        arena->execute([&] {
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, strands(), 64),
+                              [&](const tbb::blocked_range<size_t>& r) {
+                                  for (size_t s = r.begin(); s != r.end(); ++s) f(s);
+                              });
+        });
+    }
+
+    void substep(const RigidTransform& rootT, double dt, double ease, Progress* progress);
+};
+
+Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresPerUnit,
+               double fps, const RigidTransform& initialRoot)
+    : mImpl(std::make_unique<Impl>()) {
+    Impl& m = *mImpl;
+    params.validate();
+    if (!(std::isfinite(metresPerUnit) && metresPerUnit > 0))
+        throw ValueError("sim: metres per unit = " + std::to_string(metresPerUnit) +
+                         " must be finite and > 0");
+    if (!(std::isfinite(fps) && fps > 0 && fps <= 1e5))
+        throw ValueError("sim: fps = " + std::to_string(fps) + " frames/s must be in (0, 1e5]");
+    if (!finiteTransform(initialRoot)) throw ValueError("sim: initial root transform is not finite");
+    restSet.validate("sim: rest groom");
+    for (size_t s = 0; s < restSet.strandCount(); ++s)
+        if (restSet.pointsOf(s) == 0)
+            throw ValueError("sim: rest groom: strand " + std::to_string(s) + " has no points");
+    m.params = params;
+    m.mpu = metresPerUnit;
+    m.fps = fps;
+    m.frameDt = 1.0 / fps;
+    m.offsets = restSet.offsets;
+    const size_t n = restSet.pointCount();
+    m.rest.resize(n);
+    m.restSeg.assign(n, Vec3d());
+    m.restLen.assign(n, 0.0);
+    for (size_t i = 0; i < n; ++i) m.rest[i] = Vec3d(restSet.positions[i]);
+    for (size_t s = 0; s < m.strands(); ++s)
+        for (uint32_t i = m.offsets[s] + 1; i < m.offsets[s + 1]; ++i) {
+            m.restSeg[i] = m.rest[i] - m.rest[i - 1];
+            m.restLen[i] = length(m.restSeg[i]);
+        }
+    m.root = normalizedTransform(initialRoot);
+    m.x.resize(n);
+    for (size_t i = 0; i < n; ++i) m.x[i] = m.root.apply(m.rest[i]);
+    m.v.assign(n, Vec3d());
+    m.vOut.assign(n, Vec3d());
+    m.p = m.x;
+    m.corr.assign(n, Vec3d());
+    m.contactN.assign(n, Vec3d());
+    m.contactWhich.assign(n, -1);
+    m.strandContacts.assign(m.strands(), 0);
+
+    const double u = 1.0 / metresPerUnit;  // scene units per metre
+    m.gravity = params.gravity * u;
+    m.wind = params.wind * u;
+    m.turbulence = params.turbulence * u;
+    m.margin = params.collisionMargin * u;
+    m.maxSpeed = params.maxSpeed * u;
+    m.teleportDist = params.teleportSpeed * u * m.frameDt;
+    m.gridCell = params.gridCell * u;
+    m.hairRepulsion = params.hairRepulsion * u;
+    // Stiffnesses are given per substep (bend) and per frame (global); spread them so that
+    // more iterations or substeps do not make the hair stiffer than asked.
+    m.bendPerIter = 1 - std::pow(1 - params.bendStiffness, 1.0 / params.iterations);
+    m.globalPerStep = 1 - std::pow(1 - params.globalShape, 1.0 / params.substeps);
+    m.arena = params.threads > 0 ? std::make_unique<tbb::task_arena>(params.threads)
+                                 : std::make_unique<tbb::task_arena>();
+}
+
+Solver::~Solver() = default;
+
+void Solver::setColliders(ColliderSet* colliders) {
+    mImpl->colliders = colliders;
+    if (colliders) colliders->resetPrevious();
+}
+
+void Solver::stepFrame(const RigidTransform& rootTransformIn,
+                       const std::vector<RigidTransform>& colliderTransforms, Progress* progress) {
+    Impl& m = *mImpl;
+    const auto tFrame = Clock::now();
+    const int64_t frameNo = m.frame + 1;
+    if (!finiteTransform(rootTransformIn))
+        throw ValueError("sim: frame " + std::to_string(frameNo) + ": root transform is not finite");
+    ColliderSet* cs = m.colliders;
+    if (!colliderTransforms.empty()) {
+        if (!cs || colliderTransforms.size() != cs->size())
+            throw ValueError("sim: frame " + std::to_string(frameNo) + ": " +
+                             std::to_string(colliderTransforms.size()) +
+                             " collider transforms given for " +
+                             std::to_string(cs ? cs->size() : 0) + " colliders");
+        for (size_t i = 0; i < colliderTransforms.size(); ++i)
+            if (!finiteTransform(colliderTransforms[i]))
+                throw ValueError("sim: frame " + std::to_string(frameNo) + ": collider " +
+                                 std::to_string(i) + " ('" + (*cs)[i].name() +
+                                 "'): transform is not finite");
+    }
+    checkCancelled(progress);
+    auto t0 = Clock::now();
+    const RigidTransform target = normalizedTransform(rootTransformIn);
+    RigidTransform from = m.root;
+
+    // Teleport of the groom: a root jumping farther than teleportSpeed allows in one frame.
+    // The whole state is carried rigidly, so nothing is dragged or launched.
+    double maxJump = 0;
+    for (size_t s = 0; s < m.strands(); ++s) {
+        const Vec3d& r = m.rest[m.offsets[s]];
+        maxJump = std::max(maxJump, distance(target.apply(r), from.apply(r)));
+    }
+    if (maxJump > m.teleportDist) {
+        const RigidTransform delta = target * from.inverse();
+        for (size_t i = 0; i < m.x.size(); ++i) {
+            m.x[i] = delta.apply(m.x[i]);
+            m.v[i] = delta.applyVector(m.v[i]);
+        }
+        from = target;
+        ++m.stats.teleports;
+    }
+
+    // Colliders: start and end of the frame; a collider that teleports snaps at once.
+    std::vector<RigidTransform> cStart, cEnd;
+    if (cs && !cs->empty()) {
+        cStart.resize(cs->size());
+        for (size_t i = 0; i < cs->size(); ++i) cStart[i] = (*cs)[i].transform();
+        cEnd = colliderTransforms.empty() ? cStart : colliderTransforms;
+        for (size_t i = 0; i < cs->size(); ++i) {
+            cEnd[i] = normalizedTransform(cEnd[i]);
+            Box3d b = (*cs)[i].restBounds();
+            if (b.empty()) { b.extend(Vec3d()); }
+            double jump = 0;
+            for (int c = 0; c < 8; ++c) {
+                const Vec3d corner((c & 1) ? b.max.x : b.min.x, (c & 2) ? b.max.y : b.min.y,
+                                   (c & 4) ? b.max.z : b.min.z);
+                jump = std::max(jump, distance(cEnd[i].apply(corner), cStart[i].apply(corner)));
+            }
+            if (jump > m.teleportDist) cStart[i] = cEnd[i];
+        }
+        cs->setTransforms(cStart);
+        cs->resetPrevious();
+    }
+    m.stats.rootsMs += msSince(t0);
+
+    // A groom that starts inside a collider: mark those points, they are eased out.
+    if (!m.easeChecked && cs && !cs->empty()) {
+        m.easeChecked = true;
+        m.easing.assign(m.x.size(), 0);
+        if (m.params.easeInFrames > 0)
+            m.forStrands([&](size_t s) {
+                for (uint32_t i = m.offsets[s] + 1; i < m.offsets[s + 1]; ++i)
+                    m.easing[i] = cs->signedDistance(m.x[i]) < m.margin ? 1 : 0;
+            });
+    }
+    const int S = m.params.substeps;
+    const double dt = m.frameDt / S;
+    const double easeSteps = m.params.easeInFrames * S;
+    std::vector<RigidTransform> cNow(cStart.size());
+    for (int k = 0; k < S; ++k) {
+        checkCancelled(progress);
+        const double t = double(k + 1) / S;
+        t0 = Clock::now();
+        if (!cStart.empty()) {
+            for (size_t i = 0; i < cNow.size(); ++i) cNow[i] = interpolate(cStart[i], cEnd[i], t);
+            cs->setTransforms(cNow);
+        }
+        m.stats.rootsMs += msSince(t0);
+        const double ease = easeSteps > 0 ? std::min(1.0, double(m.step + 1) / easeSteps) : 1.0;
+        m.substep(interpolate(from, target, t), dt, ease, progress);
+        ++m.step;
+        ++m.stats.steps;
+        m.time += dt;
+    }
+    m.root = target;
+    ++m.frame;
+    ++m.stats.frames;
+    m.stats.totalMs += msSince(tFrame);
+}
+
+void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
+                           Progress* progress) {
+    const SimParams& P = params;
+    const bool hairHair = P.hairHair && (P.hairFriction > 0 || P.hairRepulsion > 0);
+    const bool collide = colliders && !colliders->empty();
+
+    // Hair-hair grid from the state at the start of the substep.
+    auto t0 = Clock::now();
+    if (hairHair) {
+        bool grew = false;
+        arena->execute([&] { grew = grid.build(x, vOut, gridCell, maxSpeed, int64_t(2) << 20); });
+        if (grew && progress)
+            progress->warn("sim: hair-hair grid cell enlarged to " +
+                           std::to_string(grid.cell() * mpu) + " m to fit the groom's bounds");
+        stats.gridCells = grid.nodeCount();
+    }
+    stats.hairHairMs += msSince(t0);
+
+    // 1-2. Roots, forces, prediction.
+    t0 = Clock::now();
+    const double dragFactor = 1.0 / (1.0 + P.drag * dt);
+    const double tNow = time + dt;
+    forStrands([&](size_t s) {
+        const uint32_t a = offsets[s], b = offsets[s + 1];
+        const Vec3d r = rootT.apply(rest[a]);
+        p[a] = r;
+        corr[a] = Vec3d();
+        for (uint32_t i = a + 1; i < b; ++i) {
+            Vec3d vi = v[i] + gravity * dt;
+            Vec3d air = wind;
+            if (turbulence > 0)
+                air += turbulenceField(x[i] * mpu, tNow, P.turbulenceFrequency) * turbulence;
+            vi = air + (vi - air) * dragFactor;
+            if (hairHair) {
+                double rho;
+                Vec3d gv, grad;
+                grid.sample(x[i], &rho, &gv, &grad);
+                if (rho > 1e-9) {
+                    vi += (gv - vi) * P.hairFriction;
+                    if (hairRepulsion > 0) {
+                        // Move down the density gradient at up to hairRepulsion; the relative
+                        // density change per cell sets how fast.
+                        const Vec3d rel = grad * (grid.cell() / (rho + 1.0));
+                        const double rl = length(rel);
+                        if (rl > 1e-12) {
+                            const Vec3d dir = rel / -rl;
+                            const double want = hairRepulsion * std::min(1.0, rl);
+                            const double along = dot(vi, dir);
+                            if (along < want) vi += dir * (want - along);
+                        }
+                    }
+                }
+            }
+            vi = clampLength(vi, maxSpeed);
+            v[i] = vi;
+            p[i] = x[i] + vi * dt;
+        }
+    });
+    stats.predictMs += msSince(t0);
+
+    // 3. Shape: global pull toward the carried rest pose, then local constraints in the parent
+    // segment's frame (the frame is carried from the root by parallel transport).
+    t0 = Clock::now();
+    if (globalPerStep > 0 || bendPerIter > 0) {
+        forStrands([&](size_t s) {
+            const uint32_t a = offsets[s], b = offsets[s + 1];
+            if (globalPerStep > 0)
+                for (uint32_t i = a + 1; i < b; ++i)
+                    p[i] += (rootT.apply(rest[i]) - p[i]) * globalPerStep;
+            if (bendPerIter <= 0) return;
+            for (int it = 0; it < P.iterations; ++it) {
+                Quatd frame = rootT.rotation;
+                for (uint32_t i = a + 1; i < b; ++i) {
+                    if (restLen[i] <= 0) { p[i] = p[i - 1]; continue; }
+                    const Vec3d want = frame.rotate(restSeg[i]);
+                    p[i] += (p[i - 1] + want - p[i]) * bendPerIter;
+                    const Vec3d cur = p[i] - p[i - 1];
+                    const double cl = length(cur);
+                    if (cl > 1e-300)
+                        frame = (rotationBetween(want / restLen[i], cur / cl) * frame).normalized();
+                }
+            }
+        });
+    }
+    stats.shapeMs += msSince(t0);
+
+    // 4. Follow-the-leader with collision response inside the sweep.
+    t0 = Clock::now();
+    forStrands([&](size_t s) {
+        const uint32_t a = offsets[s], b = offsets[s + 1];
+        int64_t contacts = 0;
+        contactWhich[a] = -1;
+        for (uint32_t i = a + 1; i < b; ++i) {
+            const Vec3d& parent = p[i - 1];
+            const double L = restLen[i];
+            const Vec3d before = p[i];
+            // Fallback direction for a particle that landed on its parent: the old segment,
+            // then the rest segment carried by the root.
+            Vec3d dir = normalizedOr(
+                p[i] - parent,
+                normalizedOr(x[i] - x[i - 1], normalizedOr(rootT.applyVector(restSeg[i]),
+                                                           Vec3d(0, -1, 0))));
+            Vec3d q = parent + dir * L;
+            contactWhich[i] = -1;
+            if (collide) {
+                const bool eased = ease < 1 && !easing.empty() && easing[i];
+                const double w = eased ? ease : 1.0;
+                // Project onto the part of the length sphere about the parent that lies outside
+                // the collider's tangent plane (offset by the margin); repeat for curvature.
+                const int tries = L > 0 ? (eased ? 1 : 6) : 0;
+                for (int k = 0; k < tries; ++k) {
+                    Vec3d n;
+                    int which;
+                    const double d = colliders->signedDistance(q, &n, &which);
+                    if (!(d < margin)) {
+                        if (k == 0 && eased) easing[i] = 0;  // out: an ordinary point again
+                        break;
+                    }
+                    contactWhich[i] = which;
+                    contactN[i] = n;
+                    const Vec3d onPlane = q + n * ((margin - d) * w);
+                    const double h = dot(n, onPlane - parent) / L;  // needed cos(u, n)
+                    const Vec3d u = (q - parent) / L;
+                    if (h >= 1) { q = parent + n * L; continue; }   // parent itself is too deep
+                    Vec3d ut = u - n * dot(u, n);
+                    if (lengthSquared(ut) < 1e-24)
+                        ut = cross(n, std::fabs(n.x) < 0.9 ? Vec3d(1, 0, 0) : Vec3d(0, 0, 1));
+                    ut = normalizedOr(ut, Vec3d(1, 0, 0));
+                    const double hh = std::max(h, -1.0);
+                    // Nudge a hair past the plane so the next query sees it outside.
+                    const double c = std::min(1.0, hh + 1e-9);
+                    q = parent + (ut * std::sqrt(std::max(0.0, 1 - c * c)) + n * c) * L;
+                }
+                if (contactWhich[i] >= 0) ++contacts;
+            }
+            p[i] = q;
+            corr[i] = q - before;
+        }
+        strandContacts[s] = contacts;
+    });
+    stats.projectMs += msSince(t0);
+
+    // 5. Velocities.
+    t0 = Clock::now();
+    const double keep = std::pow(P.damping, 1.0 / P.substeps);
+    const double mu = P.friction;
+    forStrands([&](size_t s) {
+        const uint32_t a = offsets[s], b = offsets[s + 1];
+        vOut[a] = (p[a] - x[a]) / dt;
+        v[a] = vOut[a];
+        x[a] = p[a];
+        for (uint32_t i = a + 1; i < b; ++i) {
+            Vec3d vi = (p[i] - x[i]) / dt;
+            // Momentum-conserving DFTL correction: what FTL gave the child, the parent loses.
+            if (i + 1 < b) vi -= corr[i + 1] / dt;
+            if (contactWhich[i] >= 0) {
+                const Vec3d& n = contactN[i];
+                const Vec3d vc = colliders->surfaceVelocity(contactWhich[i], p[i], dt);
+                const Vec3d rel = vi - vc;
+                const double vn = dot(rel, n);
+                Vec3d vt = rel - n * vn;
+                const double vtl = length(vt);
+                const double jn = std::fabs(vn);
+                if (vtl > 1e-300) vt *= std::max(0.0, 1.0 - mu * jn / vtl);
+                // Normal component: move with the surface (no bounce, no launch).
+                vi = vc + vt;
+            }
+            // Damping: velocity relative to the parent keeps a fraction s_damping per frame.
+            if (keep < 1) vi = v[i - 1] + (vi - v[i - 1]) * keep;
+            v[i] = clampLength(vi, maxSpeed);
+            vOut[i] = clampLength((p[i] - x[i]) / dt, maxSpeed);
+            x[i] = p[i];
+        }
+    });
+    for (int64_t c : strandContacts) stats.contacts += c;
+    stats.velocityMs += msSince(t0);
+}
+
+const std::vector<Vec3d>& Solver::positions() const { return mImpl->x; }
+const std::vector<Vec3d>& Solver::velocities() const { return mImpl->vOut; }
+void Solver::positionsFloat(std::vector<Vec3f>& out) const {
+    out.resize(mImpl->x.size());
+    for (size_t i = 0; i < out.size(); ++i) out[i] = Vec3f(mImpl->x[i]);
+}
+const std::vector<uint32_t>& Solver::offsets() const { return mImpl->offsets; }
+size_t Solver::strandCount() const { return mImpl->strands(); }
+size_t Solver::pointCount() const { return mImpl->x.size(); }
+const std::vector<double>& Solver::restLengths() const { return mImpl->restLen; }
+const RigidTransform& Solver::rootTransform() const { return mImpl->root; }
+int64_t Solver::frame() const { return mImpl->frame; }
+double Solver::time() const { return mImpl->time; }
+const SimParams& Solver::params() const { return mImpl->params; }
+const SolverStats& Solver::stats() const { return mImpl->stats; }
+void Solver::resetStats() { mImpl->stats = SolverStats(); }
+
+}  // namespace hairsr

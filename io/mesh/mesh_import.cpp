@@ -1,0 +1,254 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// readMesh / listMeshObjects / readPolylines through assimp. assimp's failures (a null scene and
+// its error string, or an exception escaping it) are translated here into hairsr errors.
+#include "io/mesh/mesh_import.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <cstring>
+#include <fstream>
+#include <functional>
+#include <unordered_map>
+
+#include "core/base/error.h"
+
+namespace hairsr {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+void checkReadable(const fs::path& path) {
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw IoError(path.string() + ": no such file");
+    if (fs::is_directory(path, ec)) throw IoError(path.string() + ": is a directory, not a file");
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw IoError(path.string() + ": cannot be opened for reading");
+}
+
+/// Runs assimp on `path`; never returns null.
+const aiScene* importScene(Assimp::Importer& importer, const fs::path& path, unsigned flags) {
+    checkReadable(path);
+    const aiScene* scene = nullptr;
+    try {
+        scene = importer.ReadFile(path.string(), flags);
+    } catch (const std::exception& e) {
+        throw FormatError(path.string() + ": assimp failed while reading it: " + e.what());
+    } catch (...) {
+        throw FormatError(path.string() + ": assimp failed while reading it (unknown exception)");
+    }
+    if (!scene) {
+        std::string msg = importer.GetErrorString();
+        throw FormatError(path.string() + ": assimp cannot read it: " +
+                          (msg.empty() ? std::string("no reason given") : msg));
+    }
+    if (!scene->mRootNode)
+        throw FormatError(path.string() + ": assimp returned a scene without a root node");
+    return scene;
+}
+
+Vec3f transformPoint(const aiMatrix4x4& m, const aiVector3D& v) {
+    aiVector3D p = m * v;
+    return {p.x, p.y, p.z};
+}
+
+/// Calls `visit(meshIndex, globalTransform, selected)` for every mesh instance in node order.
+/// `selected` is true when the node or one of its ancestors is named `object` (or `object` is
+/// empty) or the mesh itself is named `object`.
+void forEachMeshInstance(
+    const aiScene* scene, const std::string& object,
+    const std::function<void(unsigned, const aiMatrix4x4&, bool)>& visit) {
+    std::function<void(const aiNode*, const aiMatrix4x4&, bool, int)> walk =
+        [&](const aiNode* node, const aiMatrix4x4& parent, bool parentSelected, int depth) {
+            if (depth > 1000) return;  // a cycle or absurd depth: assimp validates, be safe
+            aiMatrix4x4 global = parent * node->mTransformation;
+            bool selected = parentSelected || object.empty() || object == node->mName.C_Str();
+            for (unsigned i = 0; i < node->mNumMeshes; ++i) {
+                unsigned m = node->mMeshes[i];
+                if (m >= scene->mNumMeshes) continue;
+                bool meshSelected =
+                    selected || (scene->mMeshes[m] && object == scene->mMeshes[m]->mName.C_Str());
+                visit(m, global, meshSelected);
+            }
+            for (unsigned c = 0; c < node->mNumChildren; ++c)
+                if (node->mChildren[c]) walk(node->mChildren[c], global, selected, depth + 1);
+        };
+    walk(scene->mRootNode, aiMatrix4x4(), false, 0);
+}
+
+bool subtreeHasMesh(const aiNode* node, int depth) {
+    if (node->mNumMeshes > 0) return true;
+    if (depth > 1000) return false;
+    for (unsigned c = 0; c < node->mNumChildren; ++c)
+        if (node->mChildren[c] && subtreeHasMesh(node->mChildren[c], depth + 1)) return true;
+    return false;
+}
+
+std::vector<std::string> objectNames(const aiScene* scene) {
+    std::vector<std::string> names;
+    auto add = [&](const std::string& n) {
+        if (n.empty()) return;
+        for (const std::string& e : names)
+            if (e == n) return;
+        names.push_back(n);
+    };
+    // Pre-order: a node that holds meshes (directly or below it), then its meshes' names.
+    std::function<void(const aiNode*, int)> walk = [&](const aiNode* node, int depth) {
+        if (depth > 1000 || !subtreeHasMesh(node, depth)) return;
+        if (depth > 0) add(node->mName.C_Str());
+        for (unsigned i = 0; i < node->mNumMeshes; ++i)
+            if (node->mMeshes[i] < scene->mNumMeshes && scene->mMeshes[node->mMeshes[i]])
+                add(scene->mMeshes[node->mMeshes[i]]->mName.C_Str());
+        for (unsigned c = 0; c < node->mNumChildren; ++c)
+            if (node->mChildren[c]) walk(node->mChildren[c], depth + 1);
+    };
+    walk(scene->mRootNode, 0);
+    return names;
+}
+
+std::string joinNames(const std::vector<std::string>& names) {
+    if (names.empty()) return "(the file has no named objects)";
+    std::string s;
+    for (size_t i = 0; i < names.size(); ++i) s += (i ? ", '" : "'") + names[i] + "'";
+    return s;
+}
+
+struct BitsHash {
+    size_t operator()(const std::array<uint32_t, 3>& k) const {
+        uint64_t h = 1469598103934665603ull;
+        for (uint32_t v : k) h = (h ^ v) * 1099511628211ull;
+        return size_t(h ^ (h >> 29));
+    }
+};
+
+std::array<uint32_t, 3> bitsOf(const Vec3f& p) {
+    std::array<uint32_t, 3> k;
+    // +0 and -0 are the same place: add 0.0f turns -0 into +0.
+    float c[3] = {p.x + 0.0f, p.y + 0.0f, p.z + 0.0f};
+    std::memcpy(k.data(), c, sizeof c);
+    return k;
+}
+
+}  // namespace
+
+TriMesh readMesh(const fs::path& path, const std::string& object) {
+    Assimp::Importer importer;
+    // No aiProcess_JoinIdenticalVertices: the weld below joins by exact position across all
+    // merged meshes, and assimp's join folds NaN vertices onto others (hiding them from
+    // validate()).
+    const aiScene* scene =
+        importScene(importer, path,
+                    aiProcess_Triangulate | aiProcess_SortByPType | aiProcess_ValidateDataStructure);
+
+    TriMesh mesh;
+    std::unordered_map<std::array<uint32_t, 3>, int32_t, BitsHash> welded;
+    std::vector<int32_t> remap;
+    bool anySelected = false;
+    size_t meshesUsed = 0;
+    std::string singleName;
+    forEachMeshInstance(scene, object, [&](unsigned m, const aiMatrix4x4& xf, bool selected) {
+        if (!selected) return;
+        anySelected = true;
+        const aiMesh* am = scene->mMeshes[m];
+        if (!am || !(am->mPrimitiveTypes & aiPrimitiveType_TRIANGLE) || !am->mVertices) return;
+        ++meshesUsed;
+        singleName = am->mName.C_Str();
+        remap.assign(am->mNumVertices, -1);
+        for (unsigned f = 0; f < am->mNumFaces; ++f) {
+            const aiFace& face = am->mFaces[f];
+            if (face.mNumIndices != 3) continue;
+            std::array<int32_t, 3> tri;
+            for (int k = 0; k < 3; ++k) {
+                unsigned vi = face.mIndices[k];
+                if (vi >= am->mNumVertices)
+                    throw FormatError(path.string() + ": mesh '" + am->mName.C_Str() + "', face " +
+                                      std::to_string(f) + " refers to vertex " +
+                                      std::to_string(vi) + " of " +
+                                      std::to_string(am->mNumVertices));
+                if (remap[vi] < 0) {
+                    Vec3f p = transformPoint(xf, am->mVertices[vi]);
+                    auto it = welded.emplace(bitsOf(p), int32_t(mesh.vertices.size()));
+                    if (it.second) mesh.vertices.push_back(p);
+                    remap[vi] = it.first->second;
+                }
+                tri[k] = remap[vi];
+            }
+            if (tri[0] == tri[1] || tri[1] == tri[2] || tri[0] == tri[2]) continue;
+            mesh.triangles.push_back(tri);
+        }
+    });
+    if (!object.empty() && !anySelected)
+        throw ValueError(path.string() + ": no object named '" + object +
+                         "'; the file has: " + joinNames(objectNames(scene)));
+    if (mesh.triangles.empty())
+        throw FormatError(path.string() + ": " +
+                          (object.empty() ? std::string("the file")
+                                          : "object '" + object + "'") +
+                          " holds no triangles (only points, lines or nothing)");
+    if (!object.empty())
+        mesh.name = object;
+    else if (meshesUsed == 1 && !singleName.empty())
+        mesh.name = singleName;
+    else
+        mesh.name = path.stem().string();
+    mesh.validate(path.string());
+    return mesh;
+}
+
+std::vector<std::string> listMeshObjects(const fs::path& path) {
+    Assimp::Importer importer;
+    const aiScene* scene = importScene(importer, path, aiProcess_ValidateDataStructure);
+    return objectNames(scene);
+}
+
+StrandSet readPolylines(const fs::path& path) {
+    Assimp::Importer importer;
+    // No triangulation and no joining: lines must come through as they are.
+    const aiScene* scene =
+        importScene(importer, path, aiProcess_SortByPType | aiProcess_ValidateDataStructure);
+
+    StrandSet strands;
+    std::vector<Vec3f> current;
+    auto flush = [&]() {
+        if (current.size() >= 2) strands.addStrand(current.data(), uint32_t(current.size()));
+        current.clear();
+    };
+    bool anyLines = false;
+    forEachMeshInstance(scene, "", [&](unsigned m, const aiMatrix4x4& xf, bool) {
+        const aiMesh* am = scene->mMeshes[m];
+        if (!am || !(am->mPrimitiveTypes & aiPrimitiveType_LINE) || !am->mVertices) return;
+        unsigned lastIndex = ~0u;
+        for (unsigned f = 0; f < am->mNumFaces; ++f) {
+            const aiFace& face = am->mFaces[f];
+            if (face.mNumIndices != 2) continue;
+            unsigned a = face.mIndices[0], b = face.mIndices[1];
+            if (a >= am->mNumVertices || b >= am->mNumVertices)
+                throw FormatError(path.string() + ": mesh '" + am->mName.C_Str() + "', line " +
+                                  std::to_string(f) + " refers to a vertex past the " +
+                                  std::to_string(am->mNumVertices) + " it has");
+            anyLines = true;
+            Vec3f pa = transformPoint(xf, am->mVertices[a]);
+            Vec3f pb = transformPoint(xf, am->mVertices[b]);
+            bool continues = !current.empty() &&
+                             (a == lastIndex || bitsOf(pa) == bitsOf(current.back()));
+            if (!continues) {
+                flush();
+                current.push_back(pa);
+            }
+            current.push_back(pb);
+            lastIndex = b;
+            if (current.size() > uint64_t(UINT32_MAX) / 2)
+                throw FormatError(path.string() + ": polyline with more than 2^31 points");
+        }
+        flush();
+    });
+    if (!anyLines)
+        throw FormatError(path.string() +
+                          ": the file has no polylines (OBJ `l` records / line primitives)");
+    strands.validate(path.string());
+    return strands;
+}
+
+}  // namespace hairsr

@@ -1,0 +1,120 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Mesh level-set colliders: sign and distance near the surface and deep inside, transforms,
+// large offsets from the origin, and the errors a careless user meets.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "core/base/error.h"
+#include "core/collide/mesh_level_set.h"
+#include "tests/core/collide/mesh_shapes.h"
+
+using namespace hairsr;
+
+namespace {
+// Exact signed distance of the box [-h, h]^3.
+double boxSdf(const Vec3d& p, double h) {
+    Vec3d q(std::fabs(p.x) - h, std::fabs(p.y) - h, std::fabs(p.z) - h);
+    Vec3d o(std::max(q.x, 0.0), std::max(q.y, 0.0), std::max(q.z, 0.0));
+    return length(o) + std::min(std::max({q.x, q.y, q.z}), 0.0);
+}
+}  // namespace
+
+TEST(MeshLevelSet, BoxDistanceInsideAndNearTheSurface) {
+    const double voxel = 0.05;
+    auto c = makeMeshCollider(test::boxMesh({-1, -1, -1}, {1, 1, 1}), voxel);
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> u(-1.12, 1.12);
+    int checked = 0;
+    for (int k = 0; k < 3000; ++k) {
+        Vec3d p(u(rng), u(rng), u(rng));
+        const double want = boxSdf(p, 1);
+        if (want > 2.5 * voxel) continue;  // beyond the exterior band
+        Vec3d n;
+        const double d = c->signedDistance(p, &n);
+        // Trilinear interpolation of a kinked field: within about a voxel near edges.
+        ASSERT_NEAR(d, want, 1.0 * voxel) << p.x << " " << p.y << " " << p.z;
+        if (want < -0.05 || want > 0.0) EXPECT_EQ(d < 0, want < 0);
+        ASSERT_NEAR(length(n), 1.0, 1e-9);
+        ++checked;
+    }
+    EXPECT_GT(checked, 2000);
+    // Deep inside, far from any band: the centre is one unit from every face.
+    EXPECT_NEAR(c->signedDistance({0, 0, 0}), -1.0, 0.5 * voxel);
+    EXPECT_NEAR(c->signedDistance({0.5, 0.2, -0.3}), -0.5, 0.5 * voxel);
+    // The gradient deep inside points to the nearest face.
+    Vec3d n;
+    c->signedDistance({0.7, 0.1, 0.0}, &n);
+    EXPECT_GT(n.x, 0.9);
+}
+
+TEST(MeshLevelSet, SphereIsNegativeEverywhereInsideAndNormalsPointOut) {
+    const double voxel = 0.04;
+    auto c = makeMeshCollider(test::icosphere({0, 0, 0}, 1.0, 3), voxel);
+    for (double r : {0.0, 0.2, 0.5, 0.8, 0.95, 1.05, 1.1}) {
+        for (int k = 0; k < 20; ++k) {
+            Vec3d dir = normalizedOr(Vec3d(std::sin(k * 1.3), std::cos(k * 0.7), std::sin(k * 2.1)),
+                                     Vec3d(1, 0, 0));
+            Vec3d n;
+            const double d = c->signedDistance(dir * r, &n);
+            EXPECT_NEAR(d, r - 1.0, voxel + 0.02) << "r=" << r;
+            if (r > 0.3) EXPECT_GT(dot(n, dir), 0.9) << "r=" << r;
+        }
+    }
+    // Far outside: positive, and never more than the true distance.
+    for (double r : {1.5, 3.0, 100.0}) {
+        const double d = c->signedDistance({r, 0.1, 0}, nullptr);
+        EXPECT_GT(d, 0);
+        EXPECT_LE(d, r - 0.99);
+    }
+}
+
+TEST(MeshLevelSet, RigidTransformAndFarFromOrigin) {
+    // A box 10^4 units away, then turned and moved by its transform.
+    auto c = makeMeshCollider(test::boxMesh({1e4 - 1, -1, -1}, {1e4 + 1, 1, 1}), 0.05);
+    EXPECT_NEAR(c->signedDistance({1e4, 0, 0}), -1.0, 0.03);
+    EXPECT_NEAR(c->signedDistance({1e4 + 1.05, 0, 0}), 0.05, 0.03);
+    RigidTransform t{Quatd::fromAxisAngle({0, 0, 1}, M_PI / 4), {-1e4, 5, 0}};
+    c->setTransform(t);
+    const Vec3d centre = t.apply({1e4, 0, 0});
+    EXPECT_NEAR(c->signedDistance(centre), -1.0, 0.03);
+    // Along the rotated x axis, 1.05 from the centre: just outside the face.
+    const Vec3d ax = t.applyVector({1, 0, 0});
+    Vec3d n;
+    EXPECT_NEAR(c->signedDistance(centre + ax * 1.05, &n), 0.05, 0.03);
+    EXPECT_GT(dot(n, ax), 0.95);
+}
+
+TEST(MeshLevelSet, BadInputIsAValueError) {
+    TriMesh box = test::boxMesh({-1, -1, -1}, {1, 1, 1});
+    EXPECT_THROW(makeMeshCollider(box, 0.0), ValueError);
+    EXPECT_THROW(makeMeshCollider(box, -0.1), ValueError);
+    EXPECT_THROW(makeMeshCollider(box, NAN), ValueError);
+    EXPECT_THROW(makeMeshCollider(box, 1e-5), ValueError);  // far too many voxels
+    EXPECT_THROW(makeMeshCollider(TriMesh{}, 0.1), ValueError);
+    TriMesh broken = box;
+    broken.triangles[3][1] = 99;
+    EXPECT_THROW(makeMeshCollider(broken, 0.1), ValueError);
+    TriMesh nan = box;
+    nan.vertices[2].y = NAN;
+    EXPECT_THROW(makeMeshCollider(nan, 0.1), ValueError);
+    // An open patch (a single quad) encloses nothing.
+    TriMesh patch;
+    patch.name = "scalp";
+    patch.vertices = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    patch.triangles = {{0, 1, 2}, {0, 2, 3}};
+    try {
+        makeMeshCollider(patch, 0.05);
+        FAIL() << "an open patch must not make a collider";
+    } catch (const ValueError& e) {
+        EXPECT_NE(std::string(e.what()).find("scalp"), std::string::npos) << e.what();
+    }
+}
+
+TEST(MeshLevelSet, CancelThrows) {
+    Progress p;
+    p.requestCancel();
+    EXPECT_THROW(makeMeshCollider(test::icosphere({0, 0, 0}, 1, 2), 0.02, &p), Cancelled);
+}
