@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The command-line tools. hairsr_cli holds what both tools share: progress output, the scene
 # run context, guide caches, the SR stage.
-add_library(hairsr_cli STATIC cli_progress.cpp cli_util.cpp run_context.cpp guide_source.cpp sr_bridge.cpp)
+add_library(hairsr_cli STATIC cli_progress.cpp cli_util.cpp run_context.cpp guide_source.cpp sr_bridge.cpp
+  bake_job.cpp preview_output.cpp common_options.cpp)
 target_include_directories(hairsr_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hairsr_cli PRIVATE HAIRSR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(hairsr_cli PUBLIC hairsr_base hairsr_pipeline hairsr_io_scene_data hairsr_io_alembic

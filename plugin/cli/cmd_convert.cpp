@@ -117,14 +117,4 @@ void registerConvert(CLI::App& app, GlobalOptions& g) {
     addCommonOptions(*cmd, g);
     cmd->callback([a, &g] { g.run = [a, &g] { return runConvert(*a, g); }; });
 }
-
-void addCommonOptions(CLI::App& cmd, GlobalOptions& g) {
-    cmd.add_option("--threads", g.threads, "worker threads (0 = all cores)")->capture_default_str();
-    cmd.add_option("--progress", g.progress, "auto, bar, plain, json or none")
-        ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}))
-        ->capture_default_str();
-    cmd.add_flag("-q,--quiet", g.quiet, "print nothing but errors");
-    cmd.add_flag("-v,--verbose", g.verbose, "print more");
-}
-
 }  // namespace hairsr::cli
