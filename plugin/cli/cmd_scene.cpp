@@ -41,6 +41,36 @@ int runSceneCheck(const std::string& file, bool load) {
     return 0;
 }
 
+struct ParamRow {
+    std::string& out;
+    template <class T>
+    void operator()(const char* name, const T& value, const char* unit, double lo, double hi) const {
+        char buf[256];
+        std::string def, range;
+        if constexpr (std::is_same_v<T, Vec3d>) {
+            std::snprintf(buf, sizeof buf, "[%g, %g, %g]", value.x, value.y, value.z);
+            def = buf;
+            range = "any";
+        } else if constexpr (std::is_same_v<T, bool>) {
+            def = value ? "true" : "false";
+            range = "true, false";
+        } else {
+            std::snprintf(buf, sizeof buf, "%g", double(value));
+            def = buf;
+            std::snprintf(buf, sizeof buf, "[%g, %g]", lo, hi);
+            range = buf;
+        }
+        out += std::string("| `") + name + "` | " + def + " | " + unit + " | " + range + " |\n";
+    }
+};
+
+int runSceneParams() {
+    std::string out = "| key | default | unit | range |\n|---|---|---|---|\n";
+    SimParams().visitFields(ParamRow{out});
+    std::printf("%s", out.c_str());
+    return 0;
+}
+
 }  // namespace
 
 void registerScene(CLI::App& app, GlobalOptions& g) {
@@ -52,6 +82,8 @@ void registerScene(CLI::App& app, GlobalOptions& g) {
     check->add_option("FILE", *file, "scene .json")->required();
     check->add_flag("--no-load", *noLoad, "check keys and files exist, but do not read the groom and meshes");
     check->callback([=, &g] { g.run = [=] { return runSceneCheck(*file, !*noLoad); }; });
+    auto* params = scene->add_subcommand("params", "Print the simulator parameters (the `sim` section) as a Markdown table");
+    params->callback([&g] { g.run = [] { return runSceneParams(); }; });
 }
 
 }  // namespace hairsr::cli

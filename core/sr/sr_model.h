@@ -1,0 +1,171 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The strand super-resolution network: configuration, one training/inference sample, and the
+// trained model used at inference. The architecture follows the seed paper (DESIGN.md section
+// 2.3): a first convolution, residual blocks of two convolutions, x2 upscaling (x4 as two x2
+// stages), then a few convolutions; it predicts the residual r = y - up(x) over the bilinearly
+// upscaled input (paper Eq. 3-4). Beyond the paper, the tail also sees static per-texel HR
+// channels (DESIGN.md section 3 "What the network sees"), and texels where the exact guide is
+// known take the guide value. LibTorch lives only in the .cpp files of this module.
+//
+// Image layout everywhere: channel-major float32, [channels x rows x cols], row-major, texel
+// (row i, col j) centred at v = (i + 0.5) / rows, u = (j + 0.5) / cols of the chart. An HR image
+// is `factor` times the LR one in both directions.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hairsr {
+
+class Progress;
+class SrDataset;
+
+/// Version of the model file / config layout this build reads and writes.
+constexpr int kSrConfigVersion = 1;
+
+/// Everything inference must know about a model: architecture, data shapes, normalisation.
+/// Stored in the model file and checked before use.
+struct SrConfig {
+    int version = kSrConfigVersion;
+    /// C: deformation channels of the LR input and the HR output (3 x samples per strand).
+    int channels = 0;
+    /// S: static HR channels (rest-shape difference, rest length, u, v, mask, is-guide, ...).
+    int staticChannels = 0;
+    /// HR size / LR size: 2 or 4 (x4 is two x2 stages).
+    int factor = 2;
+    /// Width of the network (feature channels of every hidden convolution).
+    int features = 48;
+    /// Residual blocks (two 3x3 convolutions each) at LR.
+    int blocks = 10;
+    /// Convolutions after upscaling (the last one outputs the C-channel residual); >= 1.
+    int tailConvs = 4;
+    /// LR grid the model was trained for, texels; 0 = any size is accepted.
+    int lrWidth = 0, lrHeight = 0;
+    /// Free text: preset name, data set, what the channels mean.
+    std::string name;
+    /// Deformation normalisation, [C] each, in data units (metres): x_n = (x - mean) / scale.
+    /// Empty before training (train() computes them from the training set).
+    std::vector<float> mean, scale;
+    /// Static-channel normalisation, [S] each.
+    std::vector<float> staticMean, staticScale;
+    /// Initialise the last convolution to zero, so an untrained model outputs exactly the
+    /// bilinearly upscaled input (the residual formulation starts at the baseline).
+    bool zeroInitLast = true;
+
+    /// Throws ValueError naming the field when the config is unusable.
+    void validate() const;
+    /// A named size: "small" (16 features, 4 blocks, 2 tail convs), "default" (the paper's
+    /// depth: 48 features, 10 blocks, 4 tail convs), "large" (96 features, 16 blocks, 4 tail
+    /// convs). Shapes and normalisation are left to fill in. Throws ValueError on other names.
+    static SrConfig preset(const std::string& size);
+    /// Empty when `data` fits this model; otherwise a "; "-separated list of what differs,
+    /// naming field, model value and data value. Compares version, channels, staticChannels,
+    /// factor and (where this config fixes them) lrWidth/lrHeight.
+    std::string differences(const SrConfig& data) const;
+    /// JSON text of the whole config (the form stored in model files).
+    std::string toJson() const;
+    /// Parses toJson() output; `where` names the source in errors. Throws FormatError.
+    static SrConfig fromJson(const std::string& text, const std::string& where);
+};
+
+/// One sample: the LR guide deformation image and what the HR one needs.
+struct SrSample {
+    int h = 0, w = 0;      ///< LR rows and columns, texels
+    int factor = 2;        ///< HR = factor x LR in both directions
+    int channels = 0;      ///< C
+    int staticChannels = 0;  ///< S
+    std::vector<float> lr;    ///< [C x h x w] deformation, data units
+    std::vector<float> stat;  ///< [S x H x W] static channels
+    std::vector<float> hr;    ///< [C x H x W] target (empty at inference)
+    std::vector<float> mask;  ///< [H x W], 1 inside the scalp chart, 0 outside (empty = all 1)
+    /// [H x W], 1 where the exact guide value is known (empty = none); then guideValues is
+    /// [C x H x W] and only its values under the guide mask are read.
+    std::vector<float> guideMask, guideValues;
+
+    int hrH() const { return h * factor; }
+    int hrW() const { return w * factor; }
+    /// Throws ValueError when sizes do not match the dimensions or values are not finite;
+    /// `where` prefixes the message (for example "dataset x.h5 sample 12"). `needTarget`
+    /// requires hr.
+    void validate(const std::string& where, bool needTarget) const;
+};
+
+/// Bilinear upscaling by `factor` with texel-centre alignment and clamped borders
+/// (PyTorch's align_corners = false). `src` is [C x h x w]; returns [C x fh x fw].
+std::vector<float> upsampleBilinear(const std::vector<float>& src, int channels, int h, int w,
+                                    int factor);
+
+/// Masked error of a model (or of the bilinear baseline) over a data set, data units.
+struct SrError {
+    double rms = 0;       ///< sqrt(mean over masked texels and channels of (pred - hr)^2)
+    double baselineRms = 0;  ///< the same for upsampleBilinear(lr) with guide texels replaced
+    int64_t texels = 0;   ///< masked HR texels counted
+};
+
+/// A trained (or freshly initialised) network, ready for inference.
+class SrModel {
+public:
+    /// A new network with weights drawn from `seed` (LibTorch's default initialisation;
+    /// the last layer zero when config.zeroInitLast). Empty normalisation means identity.
+    /// Seeds LibTorch's global generator (torch::manual_seed). Throws ValueError for a bad
+    /// config.
+    static SrModel create(const SrConfig& config, uint64_t seed = 1);
+    /// Reads a model file written by save() or train(). Throws IoError (cannot read),
+    /// ModelError (not a model file, unsupported version, inconsistent weights).
+    static SrModel load(const std::filesystem::path& file);
+    /// load() plus a check that the model fits data shaped like `expected`; a mismatch is a
+    /// ModelError naming the file and every field that differs.
+    static SrModel load(const std::filesystem::path& file, const SrConfig& expected);
+
+    SrModel(SrModel&&) noexcept;
+    SrModel& operator=(SrModel&&) noexcept;
+    ~SrModel();
+
+    /// Writes config + weights as one file, atomically. Throws IoError.
+    void save(const std::filesystem::path& file) const;
+
+    const SrConfig& config() const;
+    /// Throws ModelError when `sample` does not fit this model (channels, static channels,
+    /// factor, LR grid size), naming what differs; `where` prefixes the message.
+    void check(const SrSample& sample, const std::string& where) const;
+
+    /// Intra-op threads used by predict()/evaluate(); 0 = LibTorch's current setting. The
+    /// setting is process-wide in LibTorch: it is applied for the call and restored after.
+    void setThreads(int threads);
+    int threads() const { return mThreads; }
+    /// Samples run through the network at once (>= 1).
+    void setBatchSize(int batch);
+    int batchSize() const { return mBatch; }
+
+    /// HR deformation [C x H x W] for every sample, data units: up(lr) + the predicted
+    /// residual, with guide texels set to their exact values. No autograd. Samples are
+    /// checked first (ModelError for a sample that does not fit, ValueError for one whose
+    /// arrays do not match its dimensions). `hrOut` is resized to batch.size(). LibTorch
+    /// warnings raised on the calling thread go to `progress->warn()`. Reports
+    /// progress->report("upres", frames done, frames) per batch and honours cancel.
+    void predict(const std::vector<const SrSample*>& batch,
+                 std::vector<std::vector<float>>& hrOut, Progress* progress = nullptr) const;
+    std::vector<float> predict(const SrSample& sample) const;
+
+    /// Masked error of predict() and of the bilinear baseline over `data` (needs hr).
+    SrError evaluate(const SrDataset& data, Progress* progress = nullptr) const;
+
+    /// Number of trainable scalars.
+    int64_t parameterCount() const;
+    /// All weights flattened in a fixed order (for comparisons in tests and tools).
+    std::vector<float> parameters() const;
+
+    struct Impl;  ///< LibTorch state (defined in the .cpp leaf)
+    explicit SrModel(std::unique_ptr<Impl> impl);
+    Impl& impl() const { return *mImpl; }
+
+private:
+    std::unique_ptr<Impl> mImpl;
+    int mThreads = 0;
+    int mBatch = 4;
+};
+
+}  // namespace hairsr

@@ -1,0 +1,98 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Private to core/sr (includes LibTorch; never include it from a public header): the network
+// module, the model's LibTorch state, the model/checkpoint file container, and the guards that
+// translate c10::Error into ModelError and route LibTorch warnings into Progress.
+#pragma once
+
+#include <torch/nn.h>
+
+#include <string>
+#include <vector>
+
+#include "core/base/error.h"
+#include "core/base/progress.h"
+#include "core/sr/sr_model.h"
+
+namespace hairsr {
+
+/// The paper's residual network (DESIGN.md 2.3) with static HR channels in the tail.
+///   head:   conv3x3 C -> F at LR
+///   blocks: x + conv3x3(relu(conv3x3(x))), `blocks` times, then a skip from the head
+///   up:     (conv3x3 F -> 4F, pixel shuffle x2) once for x2, twice for x4
+///   tail:   concat(features, static_n, up_n) -> conv3x3 (+relu) ... -> conv3x3 -> C residual
+/// Inputs normalised: lr_n [B x C x h x w], stat_n [B x S x H x W], up_n [B x C x H x W]
+/// (the bilinearly upscaled lr_n). Output: residual [B x C x H x W], normalised units.
+class SrNetImpl : public torch::nn::Module {
+public:
+    explicit SrNetImpl(const SrConfig& c);
+    torch::Tensor forward(const torch::Tensor& lrN, const torch::Tensor& statN,
+                          const torch::Tensor& upN);
+
+private:
+    torch::nn::Conv2d mHead{nullptr};
+    std::vector<torch::nn::Conv2d> mBlockA, mBlockB, mUp, mTail;
+};
+TORCH_MODULE(SrNet);
+
+struct SrModel::Impl {
+    SrConfig config;
+    mutable SrNet net{nullptr};  // forward() is non-const in LibTorch
+    /// [1 x C x 1 x 1] and [1 x S x 1 x 1] normalisation tensors (identity when unset).
+    torch::Tensor mean, scale, staticMean, staticScale;
+
+    explicit Impl(const SrConfig& c);
+    /// HR prediction in data units before the guide override: up(lr) + scale * residual.
+    /// lr [B x C x h x w], stat [B x S x H x W], data units.
+    torch::Tensor forwardRaw(const torch::Tensor& lr, const torch::Tensor& stat) const;
+};
+
+/// Bilinear x factor upscaling (align_corners = false) of [B x C x h x w].
+torch::Tensor upsampleTensor(const torch::Tensor& x, int factor);
+
+/// Sets LibTorch's intra-op threads for a scope (n <= 0: unchanged) and restores them.
+class ThreadsScope {
+public:
+    explicit ThreadsScope(int n);
+    ~ThreadsScope();
+
+private:
+    int mPrev = 0;
+    bool mSet = false;
+};
+
+/// Routes LibTorch warnings to `progress->warn()` (dropped when null) for a scope.
+class TorchWarningScope {
+public:
+    explicit TorchWarningScope(Progress* progress);
+    ~TorchWarningScope();
+
+private:
+    struct Sink;
+    Sink* mSink;
+    void* mPrev;
+};
+
+/// Runs f(), turning c10::Error into ModelError("<what>: <message without backtrace>").
+template <class F>
+auto torchGuard(const std::string& what, F&& f) -> decltype(f()) {
+    try {
+        return f();
+    } catch (const c10::Error& e) {
+        throw ModelError(what + ": LibTorch: " + e.what_without_backtrace());
+    }
+}
+
+/// One file = magic (8 bytes) + JSON text + LibTorch archive bytes, with 64-bit lengths.
+void writeContainer(const std::filesystem::path& file, const char magic[8], const std::string& json,
+                    const std::string& archive);
+/// Throws IoError (cannot read) or ModelError (wrong magic, truncated).
+void readContainer(const std::filesystem::path& file, const char magic[8], const char* kind,
+                   std::string& json, std::string& archive);
+
+/// Serialise / restore a module's parameters through an archive byte string.
+std::string archiveBytes(torch::serialize::OutputArchive& archive);
+
+/// Stacks samples into tensors (data units). lr [B x C x h x w], stat [B x S x H x W].
+void stackInputs(const std::vector<const SrSample*>& s, torch::Tensor& lr, torch::Tensor& stat);
+
+}  // namespace hairsr

@@ -1,0 +1,5 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+# Golden tests of the command-line tools: exit codes, one-line errors, no partial outputs.
+hairsr_test(test_cli SOURCES test_cli.cpp LIBS hairsr_io_alembic hairsr_io_curves hairsr_strand LABELS cli)
+add_dependencies(test_cli hairsr hairsr-bake)
+target_compile_definitions(test_cli PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")

@@ -1,0 +1,214 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Runs the built tools as a user would and checks exit codes, the one-line errors, stdout
+// carrying data only, and that a failed run leaves no output file behind.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "io/alembic/curve_cache.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Run {
+    int code = -1;
+    std::string out, err;
+};
+
+Run run(const std::string& args) {
+    static int n = 0;
+    const fs::path dir = fs::temp_directory_path();
+    const fs::path o = dir / ("hairsr_cli_out_" + std::to_string(::getpid()) + "_" + std::to_string(n));
+    const fs::path e = dir / ("hairsr_cli_err_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
+    const std::string cmd = args + " >" + o.string() + " 2>" + e.string() + " </dev/null";
+    int status = std::system(cmd.c_str());
+    Run r;
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    auto slurp = [](const fs::path& p) {
+        std::ifstream in(p);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        return ss.str();
+    };
+    r.out = slurp(o);
+    r.err = slurp(e);
+    fs::remove(o);
+    fs::remove(e);
+    return r;
+}
+
+std::string hairsr() { return std::string(HAIRSR_BIN_DIR) + "/hairsr"; }
+std::string bake() { return std::string(HAIRSR_BIN_DIR) + "/hairsr-bake"; }
+std::string example() { return std::string(HAIRSR_SOURCE_DIR) + "/examples/01_head_shake"; }
+
+class CliTest : public ::testing::Test {
+protected:
+    void SetUp() override {
+        mDir = fs::temp_directory_path() / ("hairsr_cli_" + std::to_string(::getpid()) + "_" +
+                                            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(mDir);
+        fs::create_directories(mDir);
+    }
+    void TearDown() override { fs::remove_all(mDir); }
+    /// Writes a scene into the temp dir that uses the example's files.
+    fs::path scene(const std::string& body) {
+        fs::path p = mDir / "scene.json";
+        std::ofstream(p) << body;
+        return p;
+    }
+    std::string ex(const std::string& f) const { return "\"" + (fs::path(example()) / f).string() + "\""; }
+    /// No file at all in the temp dir except the scene and named inputs (no partial cache).
+    size_t abcFiles() const {
+        size_t n = 0;
+        for (auto& e : fs::directory_iterator(mDir))
+            if (e.path().string().find(".abc") != std::string::npos) ++n;
+        return n;
+    }
+    fs::path mDir;
+};
+
+std::string lines(const std::string& s) {
+    size_t n = 0;
+    for (char c : s) n += c == '\n';
+    return std::to_string(n);
+}
+
+}  // namespace
+
+TEST_F(CliTest, HelpAndVersionExitZero) {
+    EXPECT_EQ(run(hairsr() + " --help").code, 0);
+    EXPECT_EQ(run(bake() + " --help").code, 0);
+    Run v = run(hairsr() + " --version");
+    EXPECT_EQ(v.code, 0);
+    EXPECT_NE(v.out.find("hairsr"), std::string::npos);
+}
+
+TEST_F(CliTest, UsageErrorsExitTwoWithOneLine) {
+    Run r = run(hairsr() + " frobnicate");
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(lines(r.err), "1") << r.err;
+    r = run(hairsr() + " info");
+    EXPECT_EQ(r.code, 2);
+    r = run(bake());
+    EXPECT_EQ(r.code, 2);
+    r = run(bake() + " scene.json --progress=sideways");
+    EXPECT_EQ(r.code, 2);
+}
+
+TEST_F(CliTest, InfoOnMissingOrGarbageFileFails) {
+    Run r = run(hairsr() + " info " + (mDir / "nope.hair").string());
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("nope.hair"), std::string::npos);
+    std::ofstream(mDir / "junk.hair") << "this is not a hair file";
+    r = run(hairsr() + " info " + (mDir / "junk.hair").string());
+    EXPECT_EQ(r.code, 1);
+    EXPECT_EQ(lines(r.err), "1") << r.err;
+    EXPECT_TRUE(r.out.empty());
+}
+
+TEST_F(CliTest, ConvertThenInfoJson) {
+    const fs::path out = mDir / "groom.abc";
+    Run r = run(hairsr() + " convert " + ex("groom.hair") + " --samples 8 -o " + out.string() + " --progress none");
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = run(hairsr() + " info --json " + out.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("\"strands\": 3000"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("\"max\": 8"), std::string::npos) << r.out;
+}
+
+TEST_F(CliTest, SceneCheckNamesTheKeyPath) {
+    fs::path s = scene(R"({"hairsr_scene": 1, "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8},
+        "colliders": [{"type": "sphere", "center": [0, 1.6, 0], "radius": 0.1, "radus": 3}]})");
+    Run r = run(hairsr() + " scene check " + s.string());
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("colliders[0].radus: unknown key"), std::string::npos) << r.err;
+    EXPECT_EQ(lines(r.err), "1") << r.err;
+}
+
+TEST_F(CliTest, BakeMissingFileExitsOneAndLeavesNoCache) {
+    fs::path s = scene(R"({"hairsr_scene": 1, "groom": {"file": "missing.hair"}})");
+    const fs::path out = mDir / "out.abc";
+    Run r = run(bake() + " " + s.string() + " -o " + out.string() + " --method interp --progress none");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("missing.hair"), std::string::npos) << r.err;
+    EXPECT_EQ(lines(r.err), "1") << r.err;
+    EXPECT_EQ(abcFiles(), 0u);
+}
+
+TEST_F(CliTest, BakeWrongKeyExitsOne) {
+    fs::path s = scene(R"({"hairsr_scene": 1, "groom": {"file": )" + ex("groom.hair") + R"(}, "frmaes": {"start": 1}})");
+    Run r = run(bake() + " " + s.string() + " -o " + (mDir / "out.abc").string() + " --progress none");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("frmaes: unknown key"), std::string::npos) << r.err;
+    EXPECT_EQ(abcFiles(), 0u);
+}
+
+TEST_F(CliTest, BakeNaNInGroomNamesTheStrand) {
+    // A cyHair file of two strands, the second with a NaN point.
+    std::ofstream f(mDir / "nan.hair", std::ios::binary);
+    char header[128] = {'H', 'A', 'I', 'R'};
+    uint32_t counts[4] = {2, 6, 1 | 2, 0};
+    std::memcpy(header + 4, counts, sizeof counts);
+    f.write(header, 128);
+    uint16_t segs[2] = {2, 2};
+    f.write(reinterpret_cast<char*>(segs), sizeof segs);
+    float p[18] = {0, 1.7f, 0, 0, 1.6f, 0, 0, 1.5f, 0, 0.01f, 1.7f, 0, 0.01f, NAN, 0, 0.01f, 1.5f, 0};
+    f.write(reinterpret_cast<char*>(p), sizeof p);
+    f.close();
+    fs::path s = scene(R"({"hairsr_scene": 1, "groom": {"file": "nan.hair"}})");
+    Run r = run(bake() + " " + s.string() + " -o " + (mDir / "out.abc").string() + " --method interp --progress none");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("strand 1"), std::string::npos) << r.err;
+    EXPECT_EQ(lines(r.err), "1") << r.err;
+    EXPECT_EQ(abcFiles(), 0u);
+}
+
+TEST_F(CliTest, BakeNonDiskScalpExitsOne) {
+    // The closed head sphere as the scalp: not a disk.
+    fs::path s = scene(R"({"hairsr_scene": 1, "scalp": {"mesh": )" + ex("head.obj") + R"(},
+        "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8}})");
+    Run r = run(bake() + " " + s.string() + " -o " + (mDir / "out.abc").string() + " --method interp --progress none");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("scalp"), std::string::npos) << r.err;
+    EXPECT_EQ(lines(r.err), "1") << r.err;
+    EXPECT_EQ(abcFiles(), 0u);
+}
+
+TEST_F(CliTest, BakeInterpFtlWritesReadableCacheAndJsonProgress) {
+    fs::path s = scene(R"({"hairsr_scene": 1, "frames": {"start": 3, "end": 6, "fps": 30},
+        "scalp": {"mesh": )" + ex("scalp.obj") + R"(},
+        "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8},
+        "upres": {"guide_ratio": 0.05},
+        "colliders": [{"type": "sphere", "center": [0, 1.6, 0], "radius": 0.1}],
+        "head_motion": {"pivot": [0, 1.5, 0], "keys": [{"frame": 3}, {"frame": 6, "rotation_euler_deg": [0, 20, 0]}]}})");
+    const fs::path out = mDir / "dense.abc";
+    Run r = run(bake() + " " + s.string() + " -o " + out.string() + " --method interp-ftl --progress json --threads 1");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(r.out.empty()) << "stdout carries data only: " << r.out;
+    EXPECT_NE(r.err.find("{\"event\":\"progress\""), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("{\"event\":\"done\",\"ok\":true"), std::string::npos) << r.err;
+    hairsr::CurveCacheReader reader(out);
+    EXPECT_EQ(reader.info().frames, 4);
+    EXPECT_EQ(reader.info().firstFrame, 3);
+    EXPECT_DOUBLE_EQ(reader.info().fps, 30);
+    EXPECT_EQ(reader.info().nVertices.size(), 3000u);
+    EXPECT_EQ(abcFiles(), 1u);  // no temporary left beside it
+}
+
+TEST_F(CliTest, BakeFramesOutsideRangeIsAnError) {
+    fs::path s = scene(R"({"hairsr_scene": 1, "frames": {"start": 1, "end": 4}, "scalp": {"mesh": )" + ex("scalp.obj") +
+                       R"(}, "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8}})");
+    Run r = run(bake() + " " + s.string() + " -o " + (mDir / "o.abc").string() + " --frames 3-9 --method interp --progress none");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_NE(r.err.find("outside"), std::string::npos) << r.err;
+    EXPECT_EQ(abcFiles(), 0u);
+}
