@@ -153,7 +153,16 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     hv, ht = uv_sphere(24, 48)
     write_obj(os.path.join(a.out, "head.obj"), "head", hv, ht)
+    # The scalp: a cap of 70 degrees tilted 30 degrees toward the back (-z), so the face (+z)
+    # stays clear.
     sv, st = uv_sphere(8, 48, theta_max=math.radians(70))
+    tilt = math.radians(30)
+    def tilt_back(v):
+        x, y, z = v[0] - HEAD_CENTRE[0], v[1] - HEAD_CENTRE[1], v[2] - HEAD_CENTRE[2]
+        y2 = y * math.cos(tilt) + z * math.sin(tilt)
+        z2 = -y * math.sin(tilt) + z * math.cos(tilt)
+        return (x + HEAD_CENTRE[0], y2 + HEAD_CENTRE[1], z2 + HEAD_CENTRE[2])
+    sv = [tilt_back(v) for v in sv]
     write_obj(os.path.join(a.out, "scalp.obj"), "scalp", sv, st)
     groom = grow_groom(rng, sv, st, a.strands, a.points)
     write_cyhair(os.path.join(a.out, "groom.hair"), groom, 0.00008)

@@ -6,7 +6,7 @@ add_library(hairsr_cli STATIC cli_progress.cpp cli_util.cpp run_context.cpp guid
 target_include_directories(hairsr_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(hairsr_cli PRIVATE HAIRSR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(hairsr_cli PUBLIC hairsr_base hairsr_pipeline hairsr_io_scene_data hairsr_io_alembic
-  CLI11::CLI11 TBB::tbb)
+  hairsr_render CLI11::CLI11 TBB::tbb)
 
 add_executable(hairsr hairsr_main.cpp cmd_info.cpp cmd_convert.cpp cmd_scene.cpp cmd_sim.cpp cmd_upres.cpp cmd_gi.cpp)
 target_link_libraries(hairsr PRIVATE hairsr_cli hairsr_strand hairsr_io_scene hairsr_io_curves

@@ -310,7 +310,8 @@ TEST_F(CurveFormats, FormatNamesAndDetection) {
     EXPECT_EQ(detectCurveFormat(path("a.bin")), CurveFormat::CyHair);
     writeBytes(path("c.data"), {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n', 0, 0});
     EXPECT_EQ(detectCurveFormat(path("c.data")), CurveFormat::AlembicCache);
-    expectError<FormatError>([&] { readCurves(path("c.data")); }, {"not wired"});
+    // An HDF5 signature with nothing behind it: read as a cache, refused as a damaged one.
+    expectError<FormatError>([&] { readCurves(path("c.data")); }, {"c.data"});
     writeBytes(path("o.abc"), {'O', 'g', 'a', 'w', 'a', 0, 0, 0});
     expectError<FormatError>([&] { detectCurveFormat(path("o.abc")); }, {"Ogawa"});
     writeBytes(path("x.TFX"), {0, 0, char(0x80), 0x40});

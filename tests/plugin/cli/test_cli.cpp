@@ -19,19 +19,19 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Run {
+struct Result {
     int code = -1;
     std::string out, err;
 };
 
-Run run(const std::string& args) {
+Result run(const std::string& args) {
     static int n = 0;
     const fs::path dir = fs::temp_directory_path();
     const fs::path o = dir / ("hairsr_cli_out_" + std::to_string(::getpid()) + "_" + std::to_string(n));
     const fs::path e = dir / ("hairsr_cli_err_" + std::to_string(::getpid()) + "_" + std::to_string(n++));
     const std::string cmd = args + " >" + o.string() + " 2>" + e.string() + " </dev/null";
     int status = std::system(cmd.c_str());
-    Run r;
+    Result r;
     r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     auto slurp = [](const fs::path& p) {
         std::ifstream in(p);
@@ -46,8 +46,8 @@ Run run(const std::string& args) {
     return r;
 }
 
-std::string hairsr() { return std::string(HAIRSR_BIN_DIR) + "/hairsr"; }
-std::string bake() { return std::string(HAIRSR_BIN_DIR) + "/hairsr-bake"; }
+std::string hairsrBin() { return std::string(HAIRSR_BIN_DIR) + "/hairsr"; }
+std::string bakeBin() { return std::string(HAIRSR_BIN_DIR) + "/hairsr-bake"; }
 std::string example() { return std::string(HAIRSR_SOURCE_DIR) + "/examples/01_head_shake"; }
 
 class CliTest : public ::testing::Test {
@@ -85,31 +85,31 @@ std::string lines(const std::string& s) {
 }  // namespace
 
 TEST_F(CliTest, HelpAndVersionExitZero) {
-    EXPECT_EQ(run(hairsr() + " --help").code, 0);
-    EXPECT_EQ(run(bake() + " --help").code, 0);
-    Run v = run(hairsr() + " --version");
+    EXPECT_EQ(run(hairsrBin() + " --help").code, 0);
+    EXPECT_EQ(run(bakeBin() + " --help").code, 0);
+    Result v = run(hairsrBin() + " --version");
     EXPECT_EQ(v.code, 0);
     EXPECT_NE(v.out.find("hairsr"), std::string::npos);
 }
 
 TEST_F(CliTest, UsageErrorsExitTwoWithOneLine) {
-    Run r = run(hairsr() + " frobnicate");
+    Result r = run(hairsrBin() + " frobnicate");
     EXPECT_EQ(r.code, 2);
     EXPECT_EQ(lines(r.err), "1") << r.err;
-    r = run(hairsr() + " info");
+    r = run(hairsrBin() + " info");
     EXPECT_EQ(r.code, 2);
-    r = run(bake());
+    r = run(bakeBin());
     EXPECT_EQ(r.code, 2);
-    r = run(bake() + " scene.json --progress=sideways");
+    r = run(bakeBin() + " scene.json --progress=sideways");
     EXPECT_EQ(r.code, 2);
 }
 
 TEST_F(CliTest, InfoOnMissingOrGarbageFileFails) {
-    Run r = run(hairsr() + " info " + (mDir / "nope.hair").string());
+    Result r = run(hairsrBin() + " info " + (mDir / "nope.hair").string());
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("nope.hair"), std::string::npos);
     std::ofstream(mDir / "junk.hair") << "this is not a hair file";
-    r = run(hairsr() + " info " + (mDir / "junk.hair").string());
+    r = run(hairsrBin() + " info " + (mDir / "junk.hair").string());
     EXPECT_EQ(r.code, 1);
     EXPECT_EQ(lines(r.err), "1") << r.err;
     EXPECT_TRUE(r.out.empty());
@@ -117,18 +117,24 @@ TEST_F(CliTest, InfoOnMissingOrGarbageFileFails) {
 
 TEST_F(CliTest, ConvertThenInfoJson) {
     const fs::path out = mDir / "groom.abc";
-    Run r = run(hairsr() + " convert " + ex("groom.hair") + " --samples 8 -o " + out.string() + " --progress none");
+    Result r = run(hairsrBin() + " convert " + ex("groom.hair") + " --samples 8 -o " + out.string() + " --progress none");
     ASSERT_EQ(r.code, 0) << r.err;
-    r = run(hairsr() + " info --json " + out.string());
+    r = run(hairsrBin() + " info --json " + out.string());
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("\"strands\": 3000"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("\"max\": 8"), std::string::npos) << r.out;
+    // And back: a cache read as a groom (its first frame).
+    const fs::path back = mDir / "back.data";
+    r = run(hairsrBin() + " convert " + out.string() + " -o " + back.string() + " --progress none");
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = run(hairsrBin() + " info --json " + back.string());
+    EXPECT_NE(r.out.find("\"strands\": 3000"), std::string::npos) << r.out;
 }
 
 TEST_F(CliTest, SceneCheckNamesTheKeyPath) {
     fs::path s = scene(R"({"hairsr_scene": 1, "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8},
         "colliders": [{"type": "sphere", "center": [0, 1.6, 0], "radius": 0.1, "radus": 3}]})");
-    Run r = run(hairsr() + " scene check " + s.string());
+    Result r = run(hairsrBin() + " scene check " + s.string());
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("colliders[0].radus: unknown key"), std::string::npos) << r.err;
     EXPECT_EQ(lines(r.err), "1") << r.err;
@@ -137,7 +143,7 @@ TEST_F(CliTest, SceneCheckNamesTheKeyPath) {
 TEST_F(CliTest, BakeMissingFileExitsOneAndLeavesNoCache) {
     fs::path s = scene(R"({"hairsr_scene": 1, "groom": {"file": "missing.hair"}})");
     const fs::path out = mDir / "out.abc";
-    Run r = run(bake() + " " + s.string() + " -o " + out.string() + " --method interp --progress none");
+    Result r = run(bakeBin() + " " + s.string() + " -o " + out.string() + " --method interp --progress none");
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("missing.hair"), std::string::npos) << r.err;
     EXPECT_EQ(lines(r.err), "1") << r.err;
@@ -146,7 +152,7 @@ TEST_F(CliTest, BakeMissingFileExitsOneAndLeavesNoCache) {
 
 TEST_F(CliTest, BakeWrongKeyExitsOne) {
     fs::path s = scene(R"({"hairsr_scene": 1, "groom": {"file": )" + ex("groom.hair") + R"(}, "frmaes": {"start": 1}})");
-    Run r = run(bake() + " " + s.string() + " -o " + (mDir / "out.abc").string() + " --progress none");
+    Result r = run(bakeBin() + " " + s.string() + " -o " + (mDir / "out.abc").string() + " --progress none");
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("frmaes: unknown key"), std::string::npos) << r.err;
     EXPECT_EQ(abcFiles(), 0u);
@@ -165,7 +171,7 @@ TEST_F(CliTest, BakeNaNInGroomNamesTheStrand) {
     f.write(reinterpret_cast<char*>(p), sizeof p);
     f.close();
     fs::path s = scene(R"({"hairsr_scene": 1, "groom": {"file": "nan.hair"}})");
-    Run r = run(bake() + " " + s.string() + " -o " + (mDir / "out.abc").string() + " --method interp --progress none");
+    Result r = run(bakeBin() + " " + s.string() + " -o " + (mDir / "out.abc").string() + " --method interp --progress none");
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("strand 1"), std::string::npos) << r.err;
     EXPECT_EQ(lines(r.err), "1") << r.err;
@@ -176,7 +182,7 @@ TEST_F(CliTest, BakeNonDiskScalpExitsOne) {
     // The closed head sphere as the scalp: not a disk.
     fs::path s = scene(R"({"hairsr_scene": 1, "scalp": {"mesh": )" + ex("head.obj") + R"(},
         "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8}})");
-    Run r = run(bake() + " " + s.string() + " -o " + (mDir / "out.abc").string() + " --method interp --progress none");
+    Result r = run(bakeBin() + " " + s.string() + " -o " + (mDir / "out.abc").string() + " --method interp --progress none");
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("scalp"), std::string::npos) << r.err;
     EXPECT_EQ(lines(r.err), "1") << r.err;
@@ -191,7 +197,7 @@ TEST_F(CliTest, BakeInterpFtlWritesReadableCacheAndJsonProgress) {
         "colliders": [{"type": "sphere", "center": [0, 1.6, 0], "radius": 0.1}],
         "head_motion": {"pivot": [0, 1.5, 0], "keys": [{"frame": 3}, {"frame": 6, "rotation_euler_deg": [0, 20, 0]}]}})");
     const fs::path out = mDir / "dense.abc";
-    Run r = run(bake() + " " + s.string() + " -o " + out.string() + " --method interp-ftl --progress json --threads 1");
+    Result r = run(bakeBin() + " " + s.string() + " -o " + out.string() + " --method interp-ftl --progress json --threads 1");
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_TRUE(r.out.empty()) << "stdout carries data only: " << r.out;
     EXPECT_NE(r.err.find("{\"event\":\"progress\""), std::string::npos) << r.err;
@@ -207,7 +213,7 @@ TEST_F(CliTest, BakeInterpFtlWritesReadableCacheAndJsonProgress) {
 TEST_F(CliTest, BakeFramesOutsideRangeIsAnError) {
     fs::path s = scene(R"({"hairsr_scene": 1, "frames": {"start": 1, "end": 4}, "scalp": {"mesh": )" + ex("scalp.obj") +
                        R"(}, "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8}})");
-    Run r = run(bake() + " " + s.string() + " -o " + (mDir / "o.abc").string() + " --frames 3-9 --method interp --progress none");
+    Result r = run(bakeBin() + " " + s.string() + " -o " + (mDir / "o.abc").string() + " --frames 3-9 --method interp --progress none");
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("outside"), std::string::npos) << r.err;
     EXPECT_EQ(abcFiles(), 0u);
