@@ -39,8 +39,25 @@ DenseFrames::DenseFrames(const SceneDesc& scene, const GroomSetup& groom, Collid
     mLengths = !raw;
     mCollisions = !raw && mColliders && !mColliders->empty();
     if (mCollisions) {
+        // Most dense samples lie far from every collider: a box test per collider (its rest
+        // bounds carried to the frame, grown by the margin) answers them without a level-set
+        // lookup. Outside every box the distance to the nearest box is returned: a lower bound
+        // of the true distance that is above the margin, which is all the post-process needs.
         ColliderSet* set = mColliders;
-        mSdf = [set](const Vec3d& p, Vec3d* n) { return set->signedDistance(p, n); };
+        const double grow = 2.0 * mScene.sim.collisionMargin / mScene.metresPerUnit;
+        const std::vector<Box3d>* boxes = &mBoxes;
+        mSdf = [set, boxes, grow](const Vec3d& p, Vec3d* n) {
+            double lower = 1e300;
+            for (const Box3d& b : *boxes) {
+                if (b.empty()) return set->signedDistance(p, n);  // unbounded collider
+                const Vec3d q = cwiseMax(b.min - Vec3d(grow, grow, grow), cwiseMin(p, b.max + Vec3d(grow, grow, grow)));
+                const double d = distance(p, q);
+                if (d == 0) return set->signedDistance(p, n);
+                lower = std::min(lower, d + grow);
+            }
+            if (n) *n = Vec3d(0, 0, 1);
+            return lower;
+        };
     }
 }
 
@@ -64,7 +81,20 @@ std::vector<Vec3f> DenseFrames::make(int frame, const std::vector<Vec3f>& guides
     auto tp = std::chrono::steady_clock::now();
     PostProcessReport report;
     if (mLengths || mCollisions) {
-        if (mCollisions) mColliders->setTransforms(colliderTransforms(mScene, frame));
+        if (mCollisions) {
+            mColliders->setTransforms(colliderTransforms(mScene, frame));
+            mBoxes.clear();
+            for (size_t c = 0; c < mColliders->size(); ++c) {
+                const Collider& col = (*mColliders)[c];
+                const Box3d rb = col.restBounds();
+                Box3d wb;
+                if (!rb.empty())
+                    for (int k = 0; k < 8; ++k)
+                        wb.extend(col.transform().apply({k & 1 ? rb.max.x : rb.min.x, k & 2 ? rb.max.y : rb.min.y,
+                                                         k & 4 ? rb.max.z : rb.min.z}));
+                mBoxes.push_back(wb);
+            }
+        }
         PostProcessOptions po;
         po.lengths = mLengths;
         po.collisions = mCollisions;

@@ -58,6 +58,7 @@ private:
     SuperResolve mSr;
     bool mLengths = true, mCollisions = false;
     SignedDistance mSdf;
+    std::vector<Box3d> mBoxes;  ///< world bounds of each collider at the current frame
 };
 
 }  // namespace hairsr

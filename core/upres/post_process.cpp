@@ -97,34 +97,53 @@ Vec3d placeAbovePlane(const Vec3d& parent, const Vec3d& p, const Vec3d& q, const
     return parent + (t * cosT + n * sinT) * len;
 }
 
-/// One strand: follow-the-leader, with collision handling per particle when `sdf` is given.
-size_t projectStrand(Vec3f* pts, const float* rest, uint32_t n, const SignedDistance* sdf, double margin) {
-    if (n < 2) return 0;
+/// What one pass over a strand found: samples pushed, and the state it left behind (the
+/// smallest signed distance of its non-root samples, the largest relative length error), so
+/// that convergence needs no second sweep of signed-distance queries.
+struct StrandPass {
     size_t pushed = 0;
+    double minDistance = 1e300;
+    double maxLengthError = 0;
+};
+
+/// One strand: follow-the-leader, with collision handling per particle when `sdf` is given.
+StrandPass projectStrand(Vec3f* pts, const float* rest, uint32_t n, const SignedDistance* sdf, double margin) {
+    StrandPass out;
+    if (n < 2) return out;
     Vec3d parent(pts[0]);
     Vec3d prevDir = normalizedOr(Vec3d(pts[1]) - parent, Vec3d(0, 0, 1));
     for (uint32_t i = 1; i < n; ++i) {
         const double len = rest ? double(rest[i]) : distance(Vec3d(pts[i]), Vec3d(pts[i - 1]));
         Vec3d p = rest ? placeOnRay(parent, Vec3d(pts[i]), prevDir, len) : Vec3d(pts[i]);
         if (sdf) {
+            double d = 0;
+            bool known = false;  // d is the distance at the final p
             for (int k = 0; k < 8; ++k) {
                 Vec3d nrm;
-                double d = (*sdf)(p, &nrm);
+                d = (*sdf)(p, &nrm);
+                known = true;
                 if (!(d < margin)) break;
-                if (k == 0) ++pushed;
+                if (k == 0) ++out.pushed;
                 nrm = normalizedOr(nrm, Vec3d(0, 0, 1));
                 Vec3d q = p + nrm * (margin - d);
-                if (!rest) { pushOut(p, *sdf, margin); break; }
+                if (!rest) { pushOut(p, *sdf, margin); known = false; break; }
                 Vec3d nq;
                 (*sdf)(q, &nq);
                 p = placeAbovePlane(parent, p, q, normalizedOr(nq, nrm), len, prevDir);
+                known = false;
             }
+            if (!known) d = (*sdf)(Vec3d(Vec3f(p)), nullptr);
+            out.minDistance = std::min(out.minDistance, d);
         }
         if (len > 0) prevDir = normalizedOr(p - parent, prevDir);
         pts[i] = Vec3f(p);
+        if (rest) {
+            const double L = distance(Vec3d(pts[i]), parent);
+            out.maxLengthError = std::max(out.maxLengthError, len > 0 ? std::fabs(L - len) / len : L);
+        }
         parent = Vec3d(pts[i]);  // follow the stored (float) point so lengths hold as stored
     }
-    return pushed;
+    return out;
 }
 
 }  // namespace
@@ -133,8 +152,8 @@ void lengthProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>
                       const std::vector<float>& restLengths) {
     checkLayout(positions, offsets, &restLengths, "length projection");
     forStrands(offsets.size() - 1, [&](size_t s) {
-        projectStrand(positions.data() + offsets[s], restLengths.data() + offsets[s],
-                      offsets[s + 1] - offsets[s], nullptr, 0);
+        (void)projectStrand(positions.data() + offsets[s], restLengths.data() + offsets[s],
+                            offsets[s + 1] - offsets[s], nullptr, 0);
     });
 }
 
@@ -157,14 +176,18 @@ size_t collisionProjection(std::vector<Vec3f>& positions, const std::vector<uint
 double maxLengthError(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
                       const std::vector<float>& restLengths) {
     checkLayout(positions, offsets, &restLengths, "length error");
-    double worst = 0;
-    for (size_t s = 0; s + 1 < offsets.size(); ++s)
-        for (uint32_t i = offsets[s] + 1; i < offsets[s + 1]; ++i) {
-            double L = distance(Vec3d(positions[i]), Vec3d(positions[i - 1]));
-            double L0 = restLengths[i];
-            worst = std::max(worst, L0 > 0 ? std::fabs(L - L0) / L0 : L);
-        }
-    return worst;
+    return tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, offsets.size() - 1, 256), 0.0,
+        [&](const tbb::blocked_range<size_t>& r, double worst) {
+            for (size_t s = r.begin(); s != r.end(); ++s)
+                for (uint32_t i = offsets[s] + 1; i < offsets[s + 1]; ++i) {
+                    double L = distance(Vec3d(positions[i]), Vec3d(positions[i - 1]));
+                    double L0 = restLengths[i];
+                    worst = std::max(worst, L0 > 0 ? std::fabs(L - L0) / L0 : L);
+                }
+            return worst;
+        },
+        [](double a, double b) { return std::max(a, b); });
 }
 
 PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
@@ -203,16 +226,31 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
     rep.converged = false;
     for (int it = 0; it < options.maxIterations; ++it) {
         checkCancelled(progress);
-        std::atomic<size_t> pushed{0};
-        forStrands(n, [&](size_t s) {
-            pushed += projectStrand(positions.data() + offsets[s],
-                                    rep.lengthsRun ? restLengths.data() + offsets[s] : nullptr,
-                                    offsets[s + 1] - offsets[s], query, options.margin);
-        });
-        rep.samplesPushed += pushed;
+        StrandPass total = tbb::parallel_reduce(
+            tbb::blocked_range<size_t>(0, n, 64), StrandPass{},
+            [&](const tbb::blocked_range<size_t>& r, StrandPass acc) {
+                for (size_t s = r.begin(); s != r.end(); ++s) {
+                    StrandPass one = projectStrand(positions.data() + offsets[s],
+                                                   rep.lengthsRun ? restLengths.data() + offsets[s] : nullptr,
+                                                   offsets[s + 1] - offsets[s], query, options.margin);
+                    acc.pushed += one.pushed;
+                    acc.minDistance = std::min(acc.minDistance, one.minDistance);
+                    acc.maxLengthError = std::max(acc.maxLengthError, one.maxLengthError);
+                }
+                return acc;
+            },
+            [](StrandPass a, const StrandPass& b) {
+                a.pushed += b.pushed;
+                a.minDistance = std::min(a.minDistance, b.minDistance);
+                a.maxLengthError = std::max(a.maxLengthError, b.maxLengthError);
+                return a;
+            });
+        rep.samplesPushed += total.pushed;
         rep.iterations = it + 1;
-        rep.maxLengthError = rep.lengthsRun ? maxLengthError(positions, offsets, restLengths) : 0;
-        if (query) rep.minSignedDistance = minDistance();
+        // The pass measured what it left: each sample was placed after its parent, so its
+        // length and signed distance are final for this pass.
+        rep.maxLengthError = rep.lengthsRun ? total.maxLengthError : 0;
+        if (query) rep.minSignedDistance = total.minDistance;
         bool ok = (!rep.lengthsRun || lengthsHold(rep.maxLengthError)) &&
                   (!query || rep.minSignedDistance >= options.margin - options.collisionTolerance);
         reportProgress(progress, "post-process", it + 1, options.maxIterations);
