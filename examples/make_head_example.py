@@ -180,6 +180,7 @@ def main():
                       {"name": "neck", "type": "capsule", "a": [0.0, 1.35, -0.01], "b": [0.0, 1.52, -0.01],
                        "radius": 0.05, "attach": "head"}],
         "head_motion": {"pivot": [0.0, 1.5, 0.0], "keys": keys},
+        "upres": {"guide_ratio": 0.1, "lr_size": 16, "hr_size": 32, "method": "sr"},
         "output": "head_shake.abc",
     }
     with open(os.path.join(a.out, "scene.json"), "w") as f:
