@@ -9,6 +9,7 @@
 
 #include "core/base/error.h"
 #include "core/base/tri_mesh.h"
+#include "core/learn/procedural.h"
 #include "core/strand/resample.h"
 #include "io/curves/curve_formats.h"
 #include "io/mesh/mesh_import.h"
@@ -187,6 +188,44 @@ BenchScene writeBenchScene(const BenchSceneSpec& spec, const fs::path& dir) {
     const fs::path abs = fs::absolute(dir);
     writeObjMesh(abs / "scalp.obj", scalpCap(12, 48));
     writeCurves(abs / "groom.hair", sc.groom, CurveFormat::CyHair);
+    sc.desc.scalp.path = abs / "scalp.obj";
+    sc.desc.groom.path = abs / "groom.hair";
+    sc.desc.groom.format = "hair";
+    sc.desc.output = abs / "out.abc";
+    sc.file = abs / "scene.json";
+    sc.desc.file = sc.file;
+    saveScene(sc.desc, sc.file);
+    return sc;
+}
+
+BenchScene writeProceduralBenchScene(const BenchSceneSpec& spec, int index, const fs::path& dir) {
+    spec.validate();
+    ProceduralOptions o;
+    o.denseStrands = spec.strands;
+    o.samples = spec.samples;
+    o.frames = spec.frames;
+    o.lrSize = spec.lrSize;
+    o.hrSize = spec.hrSize;
+    ProceduralScene ps = buildScene(sampleSceneSpec(DataSplit::Bench, MotionRange::InRange, index, 1, o));
+    BenchScene sc;
+    sc.spec = spec;
+    sc.spec.name = ps.spec.name;
+    sc.desc = ps.desc;
+    sc.groom = ps.groom;
+    sc.desc.upres.guideRatio = double(spec.guides) / spec.strands;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw IoError(dir.string() + ": cannot create the bench scene folder: " + ec.message());
+    const fs::path abs = fs::absolute(dir);
+    writeObjMesh(abs / "scalp.obj", ps.scalp);
+    writeCurves(abs / "groom.hair", sc.groom, CurveFormat::CyHair);
+    for (size_t i = 0; i < sc.desc.colliders.size(); ++i) {
+        ColliderDesc& c = sc.desc.colliders[i];
+        if (c.shape != ColliderShape::Mesh) continue;
+        const fs::path mesh = abs / (c.name + ".obj");
+        writeObjMesh(mesh, ps.colliderMeshes.at(i));
+        c.mesh.path = mesh;
+    }
     sc.desc.scalp.path = abs / "scalp.obj";
     sc.desc.groom.path = abs / "groom.hair";
     sc.desc.groom.format = "hair";

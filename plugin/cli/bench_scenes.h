@@ -49,9 +49,16 @@ struct BenchScene {
 /// Builds the scene in memory (no files). Deterministic from the spec.
 BenchScene buildBenchScene(const BenchSceneSpec& spec);
 
-/// Builds the scene and writes `dir`/scene.json, `dir`/scalp.obj, `dir`/groom.hair (creating
+/// Builds the built-in scene and writes `dir`/scene.json, `dir`/scalp.obj, `dir`/groom.hair (creating
 /// `dir`). Throws IoError when the folder cannot be written.
 BenchScene writeBenchScene(const BenchSceneSpec& spec, const std::filesystem::path& dir);
+
+/// The `index`-th held-out scene of the procedural family's benchmark split (core/learn/
+/// procedural.h, DataSplit::Bench, in-range motions: grooms and motions never trained on) at
+/// `strands` dense strands, written to `dir` like writeBenchScene() (plus head.obj, the head
+/// collider mesh). `spec` gives strands, samples, guides, frames and grids; its motion and
+/// groom fields are not used. The scene's name becomes the split's ("bench-in-0").
+BenchScene writeProceduralBenchScene(const BenchSceneSpec& spec, int index, const std::filesystem::path& dir);
 
 /// Writes a copy of `scene`'s description with other solver settings to `file` (beside the
 /// scene, so its relative paths stay valid); returns `file`.

@@ -26,6 +26,9 @@ void registerScene(CLI::App& app, GlobalOptions& g);
 void registerSim(CLI::App& app, GlobalOptions& g);
 void registerUpres(CLI::App& app, GlobalOptions& g);
 void registerGi(CLI::App& app, GlobalOptions& g);
+void registerDataset(CLI::App& app, GlobalOptions& g);
+void registerTrain(CLI::App& app, GlobalOptions& g);
+void registerBench(CLI::App& app, GlobalOptions& g);
 
 /// Adds --threads, --progress, -q, -v to a (sub)command.
 void addCommonOptions(CLI::App& cmd, GlobalOptions& g);

@@ -20,6 +20,9 @@ int main(int argc, char** argv) {
     registerSim(app, g);
     registerUpres(app, g);
     registerGi(app, g);
+    registerDataset(app, g);
+    registerTrain(app, g);
+    registerBench(app, g);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

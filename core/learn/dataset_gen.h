@@ -1,0 +1,72 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// Paired simulations and SR training samples (DESIGN.md section 2.1): for each scene the guides
+// (chosen from the dense groom by prepareGroom) and the full dense groom are simulated under the
+// same motion and colliders; every frame gives one SrSample (srSample of the guides, target from
+// the dense strands, sr_features.h).
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "core/collide/collider_set.h"
+#include "core/learn/procedural.h"
+#include "core/learn/sr_features.h"
+#include "core/pipeline/groom_setup.h"
+#include "core/sr/sr_dataset.h"
+
+namespace hairsr {
+
+class Progress;
+
+/// Simulated frames of one scene, both resolutions.
+struct PairedFrames {
+    int firstFrame = 1;
+    std::vector<std::vector<Vec3f>> guides;  ///< [frames][guides x samples] world
+    std::vector<std::vector<Vec3f>> dense;   ///< [frames][dense x samples] world
+    std::vector<RigidTransform> heads;       ///< [frames] head transform
+    double guideSimMs = 0, denseSimMs = 0;
+    size_t frames() const { return guides.size(); }
+};
+
+/// Runs the guide and the dense simulation of `scene` (frames frameStart..frameEnd).
+/// `colliders` may be null. Reports "sim" through `progress` only for cancel/warnings.
+PairedFrames simulatePaired(const SceneDesc& scene, const GroomSetup& groom, ColliderSet* colliders,
+                            Progress* progress = nullptr);
+
+/// A procedural scene made ready to simulate and upres.
+struct PreparedScene {
+    ProceduralScene scene;
+    GroomSetup groom;       ///< with its Upres object
+    ColliderSet colliders;
+};
+PreparedScene prepareProceduralScene(const ProceduralSceneSpec& spec, Progress* progress = nullptr);
+
+/// Appends one sample per frame of `frames` to `out` (the first, rest frame included).
+void appendSamples(const Upres& up, const PairedFrames& frames, SrDataset& out);
+
+struct DatasetOptions {
+    DataSplit split = DataSplit::Train;
+    MotionRange range = MotionRange::InRange;  ///< bench only
+    int scenes = 24;
+    uint64_t seed = 1;
+    ProceduralOptions sizes;
+    void validate() const;
+};
+
+struct DatasetReport {
+    int scenes = 0;
+    size_t samples = 0;
+    size_t denseStrands = 0, guides = 0;  ///< of the last scene
+    double setupSeconds = 0, simSeconds = 0, featureSeconds = 0, seconds = 0;
+};
+
+/// Generates a data set of `options.scenes` procedural scenes. Reports
+/// progress->report("dataset", scenes done, scenes) and honours cancel.
+SrDataset generateDataset(const DatasetOptions& options, Progress* progress = nullptr, DatasetReport* report = nullptr);
+
+/// A user's scene under procedural motions of `split` / `range`: `count` copies of `scene`
+/// with the head motion replaced (pivot: the scene's own head-motion pivot), `frames` each.
+std::vector<SceneDesc> sceneWithMotions(const SceneDesc& scene, DataSplit split, MotionRange range, int count,
+                                        int frames, uint64_t seed);
+
+}  // namespace hairsr

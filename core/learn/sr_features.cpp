@@ -1,0 +1,313 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// SR features and targets (see sr_features.h).
+#include "core/learn/sr_features.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <mutex>
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+
+#include "core/base/error.h"
+#include "core/gi/guide_field.h"
+
+namespace hairsr {
+
+namespace {
+
+void shapeSamples(uint32_t P, uint32_t out[4]) {
+    out[0] = std::max<uint32_t>(1, P / 4);
+    out[1] = std::max<uint32_t>(1, P / 2);
+    out[2] = std::max<uint32_t>(1, (3 * P) / 4);
+    out[3] = P - 1;
+}
+
+double strandRestLength(const BoundStrands& b, size_t s) {
+    double L = 0;
+    for (uint32_t j = 1; j < b.samples; ++j) L += b.restLengths[s * b.samples + j];
+    return L;
+}
+
+uint64_t uvKey(const Vec2f& uv) {
+    uint32_t a, b;
+    std::memcpy(&a, &uv.x, 4);
+    std::memcpy(&b, &uv.y, 4);
+    return (uint64_t(a) << 32) | b;
+}
+
+}  // namespace
+
+SrStaticFeatures srStaticFeatures(const Upres& up) {
+    const GridSpec lr = up.options().lr, hr = up.options().hr;
+    SrStaticFeatures f;
+    f.lrW = lr.width;
+    f.lrH = lr.height;
+    f.hrW = hr.width;
+    f.hrH = hr.height;
+    if (hr.width % lr.width != 0 || hr.width / lr.width != hr.height / lr.height || hr.height % lr.height != 0 ||
+        (hr.width / lr.width != 2 && hr.width / lr.width != 4))
+        throw ValueError("SR features: the HR grid (" + std::to_string(hr.width) + "x" + std::to_string(hr.height) +
+                         ") must be 2 or 4 times the LR grid (" + std::to_string(lr.width) + "x" +
+                         std::to_string(lr.height) + ") in both directions");
+    f.factor = hr.width / lr.width;
+    const BoundStrands& D = up.dense();
+    const BoundStrands& G = up.guides();
+    const uint32_t P = D.samples;
+    f.channels = int(3 * P);
+    const size_t T = hr.texels(), N = D.count();
+    const std::vector<uint8_t>& mask = up.hrMask();
+    TexelSampler sampler(hr, mask);
+    GuideTriangulation tri(G.uvs);
+    uint32_t js[4];
+    shapeSamples(P, js);
+
+    // Guide rest shapes in their root frames and rest lengths.
+    std::vector<Vec3d> guideShape(G.count() * 4);
+    std::vector<double> guideLen(G.count());
+    std::map<uint64_t, int> guideAt;
+    for (size_t g = 0; g < G.count(); ++g) {
+        const Vec3f* r = G.strand(g);
+        for (int k = 0; k < 4; ++k) guideShape[g * 4 + k] = G.frames[g].vectorToLocal(Vec3d(r[js[k]]) - Vec3d(r[0]));
+        guideLen[g] = strandRestLength(G, g);
+        guideAt[uvKey(G.uvs[g])] = int(g);
+    }
+    constexpr int S = kSrStaticChannels;
+    std::vector<double> acc(T * 15, 0.0), wsum(T, 0.0);  // channels 0..13 and 17 splatted
+    for (size_t s = 0; s < N; ++s) {
+        const Vec3f* r = D.strand(s);
+        const Stencil gs = tri.stencil(D.uvs[s]);
+        double v[15];
+        double len = strandRestLength(D, s), glen = 0;
+        for (int c = 0; c < gs.count; ++c) glen += gs.weight[c] * guideLen[size_t(gs.index[c])];
+        for (int k = 0; k < 4; ++k) {
+            Vec3d own = D.frames[s].vectorToLocal(Vec3d(r[js[k]]) - Vec3d(r[0])), interp;
+            for (int c = 0; c < gs.count; ++c) interp += guideShape[size_t(gs.index[c]) * 4 + k] * double(gs.weight[c]);
+            const Vec3d dlt = own - interp;
+            v[3 * k] = dlt.x;
+            v[3 * k + 1] = dlt.y;
+            v[3 * k + 2] = dlt.z;
+        }
+        v[12] = len;
+        v[13] = len - glen;
+        v[14] = guideAt.count(uvKey(D.uvs[s])) ? 1.0 : 0.0;
+        const Stencil st = sampler.stencil(D.uvs[s]);
+        for (int c = 0; c < st.count; ++c) {
+            const size_t t = size_t(st.index[c]);
+            const double w = st.weight[c];
+            for (int i = 0; i < 15; ++i) acc[t * 15 + i] += w * v[i];
+            wsum[t] += w;
+        }
+    }
+    f.support.assign(T, 0.0f);
+    std::vector<uint8_t> known(T, 0);
+    for (size_t t = 0; t < T; ++t) {
+        if (!mask[t] || wsum[t] < 1e-6) continue;
+        for (int i = 0; i < 15; ++i) acc[t * 15 + i] /= wsum[t];
+        known[t] = 1;
+        if (wsum[t] > 1e-3) f.support[t] = 1.0f;
+    }
+    // Texels no strand touches: mean of known 4-neighbours, growing ring by ring.
+    for (int pass = 0; pass < hr.width + hr.height; ++pass) {
+        std::vector<size_t> fill;
+        for (size_t t = 0; t < T; ++t) {
+            if (!mask[t] || known[t]) continue;
+            const int x = int(t % size_t(hr.width)), y = int(t / size_t(hr.width));
+            const int nb[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
+            int n = 0;
+            double v[15] = {0};
+            for (auto& q : nb) {
+                if (q[0] < 0 || q[1] < 0 || q[0] >= hr.width || q[1] >= hr.height) continue;
+                const size_t u = size_t(q[1]) * size_t(hr.width) + size_t(q[0]);
+                if (known[u] != 1) continue;
+                for (int i = 0; i < 15; ++i) v[i] += acc[u * 15 + i];
+                ++n;
+            }
+            if (n == 0) continue;
+            for (int i = 0; i < 15; ++i) acc[t * 15 + i] = v[i] / n;
+            fill.push_back(t);
+        }
+        if (fill.empty()) break;
+        for (size_t t : fill) known[t] = 1;  // sources from the next ring on
+    }
+    f.stat.assign(size_t(S) * T, 0.0f);
+    for (size_t t = 0; t < T; ++t) {
+        const Vec2f uv = hr.texelUV(t);
+        f.stat[14 * T + t] = uv.x;
+        f.stat[15 * T + t] = uv.y;
+        if (!mask[t]) continue;
+        for (int i = 0; i < 14; ++i) f.stat[size_t(i) * T + t] = float(acc[t * 15 + i]);
+        f.stat[16 * T + t] = 1.0f;
+        f.stat[17 * T + t] = float(acc[t * 15 + 14]);
+    }
+    return f;
+}
+
+SrConfig srShapeConfig(const SrStaticFeatures& f) {
+    SrConfig c;
+    c.channels = f.channels;
+    c.staticChannels = kSrStaticChannels;
+    c.factor = f.factor;
+    c.lrWidth = f.lrW;
+    c.lrHeight = f.lrH;
+    return c;
+}
+
+SrSample srSample(const SrStaticFeatures& f, const GeometryImage& lr) {
+    if (lr.width != f.lrW || lr.height != f.lrH || lr.channels != f.channels || lr.mode != GiMode::Deformation)
+        throw ValueError("SR features: the LR image is " + std::to_string(lr.width) + "x" + std::to_string(lr.height) +
+                         " with " + std::to_string(lr.channels) + " channels, expected a deformation image " +
+                         std::to_string(f.lrW) + "x" + std::to_string(f.lrH) + " with " + std::to_string(f.channels));
+    SrSample s;
+    s.h = f.lrH;
+    s.w = f.lrW;
+    s.factor = f.factor;
+    s.channels = f.channels;
+    s.staticChannels = kSrStaticChannels;
+    s.lr = lr.data;
+    s.stat = f.stat;
+    s.mask = f.support;
+    return s;
+}
+
+SrSample srSample(const Upres& up, const SrStaticFeatures& f, const std::vector<Vec3f>& guidePositions,
+                  const RigidTransform& head) {
+    return srSample(f, up.lrDeformation(guidePositions, head));
+}
+
+GeometryImage hrFieldImage(const Upres& up, std::vector<float> data) {
+    GeometryImage img(up.options().hr, GiMode::Deformation, up.samples(), up.hrMask());
+    if (data.size() != img.data.size())
+        throw ValueError("SR features: HR field of " + std::to_string(data.size()) + " values, expected " +
+                         std::to_string(img.data.size()) + " (" + std::to_string(img.channels) + " x " +
+                         std::to_string(img.texels()) + ")");
+    img.data = std::move(data);
+    return img;
+}
+
+struct SrTargetBuilder::Impl {
+    const Upres* up = nullptr;
+    size_t T = 0;
+    std::vector<int> unknown;          // [texels] index among the masked texels, -1 outside
+    std::vector<int> texelOf;          // [M]
+    std::vector<Stencil> stencils;     // [dense]
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+};
+
+SrTargetBuilder::SrTargetBuilder(const Upres& up, double smoothness) : mImpl(std::make_unique<Impl>()) {
+    if (!(smoothness > 0) || !std::isfinite(smoothness))
+        throw ValueError("SR target: smoothness = " + std::to_string(smoothness) + " must be > 0");
+    Impl& m = *mImpl;
+    m.up = &up;
+    const GridSpec hr = up.options().hr;
+    const std::vector<uint8_t>& mask = up.hrMask();
+    m.T = hr.texels();
+    m.unknown.assign(m.T, -1);
+    for (size_t t = 0; t < m.T; ++t)
+        if (mask[t]) {
+            m.unknown[t] = int(m.texelOf.size());
+            m.texelOf.push_back(int(t));
+        }
+    const int M = int(m.texelOf.size());
+    TexelSampler sampler(hr, mask);
+    const BoundStrands& D = up.dense();
+    m.stencils.resize(D.count());
+    std::vector<Eigen::Triplet<double>> trip;
+    for (size_t s = 0; s < D.count(); ++s) {
+        const Stencil st = sampler.stencil(D.uvs[s]);
+        m.stencils[s] = st;
+        for (int a = 0; a < st.count; ++a)
+            for (int b = 0; b < st.count; ++b)
+                trip.emplace_back(m.unknown[size_t(st.index[a])], m.unknown[size_t(st.index[b])],
+                                  double(st.weight[a]) * double(st.weight[b]));
+    }
+    double diag = 0;
+    {
+        std::vector<double> d(size_t(M), 0.0);
+        for (auto& t : trip)
+            if (t.row() == t.col()) d[size_t(t.row())] += t.value();
+        for (double v : d) diag += v;
+        diag = M > 0 ? diag / M : 1.0;
+        if (!(diag > 0)) diag = 1.0;
+    }
+    const double lambda = smoothness * diag;
+    for (int i = 0; i < M; ++i) {
+        const int t = m.texelOf[size_t(i)];
+        const int x = t % hr.width, y = t / hr.width;
+        const int nb[2][2] = {{x + 1, y}, {x, y + 1}};
+        for (auto& q : nb) {
+            if (q[0] >= hr.width || q[1] >= hr.height) continue;
+            const int j = m.unknown[size_t(q[1] * hr.width + q[0])];
+            if (j < 0) continue;
+            trip.emplace_back(i, i, lambda);
+            trip.emplace_back(j, j, lambda);
+            trip.emplace_back(i, j, -lambda);
+            trip.emplace_back(j, i, -lambda);
+        }
+        trip.emplace_back(i, i, 1e-9 * diag);  // isolated texels stay non-singular
+    }
+    Eigen::SparseMatrix<double> A(M, M);
+    A.setFromTriplets(trip.begin(), trip.end());
+    m.solver.compute(A);
+    if (m.solver.info() != Eigen::Success) throw ValueError("SR target: the least-squares system could not be factorised");
+}
+
+SrTargetBuilder::~SrTargetBuilder() = default;
+SrTargetBuilder::SrTargetBuilder(SrTargetBuilder&&) noexcept = default;
+
+std::vector<float> SrTargetBuilder::target(const std::vector<Vec3f>& densePositions, const RigidTransform& head) const {
+    const Impl& m = *mImpl;
+    const BoundStrands& D = m.up->dense();
+    checkFramePositions(densePositions, D.count(), D.samples, "SR target dense positions");
+    const std::vector<float> d = encodeDeformation(D, densePositions, head);
+    const int C = int(3 * D.samples), M = int(m.texelOf.size());
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(M, C);
+    for (size_t s = 0; s < D.count(); ++s) {
+        const Stencil& st = m.stencils[s];
+        for (int a = 0; a < st.count; ++a) {
+            const int i = m.unknown[size_t(st.index[a])];
+            const double w = st.weight[a];
+            for (int c = 0; c < C; ++c) B(i, c) += w * d[s * size_t(C) + size_t(c)];
+        }
+    }
+    const Eigen::MatrixXd X = m.solver.solve(B);
+    std::vector<float> out(size_t(C) * m.T, 0.0f);
+    for (int i = 0; i < M; ++i)
+        for (int c = 0; c < C; ++c) out[size_t(c) * m.T + size_t(m.texelOf[size_t(i)])] = float(X(i, c));
+    return out;
+}
+
+SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int threads) {
+    if (!model) throw ModelError("SR stage: no model");
+    struct State {
+        std::shared_ptr<SrModel> model;
+        const Upres* up = nullptr;
+        SrStaticFeatures features;
+        std::mutex mutex;
+    };
+    auto st = std::make_shared<State>();
+    st->model = std::move(model);
+    st->up = &up;
+    st->features = srStaticFeatures(up);
+    const std::string diff = st->model->config().differences(srShapeConfig(st->features));
+    if (!diff.empty())
+        throw ModelError("SR stage: the model (" + st->model->config().name + ") does not fit the scene's grids: " + diff);
+    if (threads > 0) st->model->setThreads(threads);
+    st->model->setBatchSize(1);
+    return [st](const GeometryImage& lr, const Upres& u) {
+        std::lock_guard<std::mutex> lock(st->mutex);
+        if (&u != st->up) {
+            SrStaticFeatures f = srStaticFeatures(u);
+            const std::string d = st->model->config().differences(srShapeConfig(f));
+            if (!d.empty()) throw ModelError("SR stage: the model does not fit the scene's grids: " + d);
+            st->features = std::move(f);
+            st->up = &u;
+        }
+        SrSample s = srSample(st->features, lr);
+        return hrFieldImage(u, st->model->predict(s));
+    };
+}
+
+}  // namespace hairsr

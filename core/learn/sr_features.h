@@ -1,0 +1,90 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// What the SR network sees and what it is trained to output (DESIGN.md section 3, "What the
+// network sees"), one definition shared by training (dataset_gen.h) and inference
+// (makeSrStage), so the two can never drift apart.
+//
+// Inputs of one frame, from an Upres object (guides, dense rest strands, LR/HR grids):
+//  - lr   [C x h x w]  Upres::lrDeformation of the simulated guides (C = 3 x samples), metres;
+//  - stat [S x H x W]  static per-HR-texel channels (kSrStaticChannels), splatted from the dense
+//                      rest strands with the bilinear weights by which fromField samples them
+//                      (texels no strand touches take the mean of their neighbours):
+//        0..11  the dense rest shape minus the guide-interpolated rest shape, in the root frame,
+//               at samples P/4, P/2, 3P/4, P-1 (x, y, z each), metres
+//        12     rest length of the strand, metres
+//        13     rest length minus the guide-interpolated rest length, metres
+//        14, 15 u, v of the texel centre
+//        16     chart mask
+//        17     guide weight: the splatted is-guide flag (1 on texels held by guides only)
+//  - mask [H x W]  the texels some dense root samples (the loss mask).
+// Exact guide values at guide texels (the prototype's override) are not used: the pipeline's
+// SuperResolve stage receives only the LR image, not the guide positions, so a model relying on
+// them could not run there. Guide strands themselves are snapped exactly by Upres::fromField.
+//
+// Target of training: the HR deformation field T [C x H x W] that best reproduces the fully
+// simulated dense strands when fromField samples it, i.e. the least-squares solution of
+//   sum_s | sum_k w_sk T_k - d_s |^2 + lambda sum_(a,b neighbours) |T_a - T_b|^2
+// with w_sk the bilinear stencil of dense root s, d_s = encodeDeformation of its simulated
+// positions (root frame offsets), and a small smoothness weight lambda that fills texels no
+// strand reaches. The normal matrix depends on the rest pose only: it is factorised once.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "core/pipeline/dense_frames.h"
+#include "core/sr/sr_model.h"
+#include "core/upres/upres.h"
+
+namespace hairsr {
+
+/// Number of static HR channels (see the list above).
+constexpr int kSrStaticChannels = 18;
+
+/// The per-rest-pose part of the inputs: static channels and the loss mask.
+struct SrStaticFeatures {
+    int lrW = 0, lrH = 0, hrW = 0, hrH = 0, factor = 2;
+    int channels = 0;                ///< C = 3 x samples
+    std::vector<float> stat;         ///< [kSrStaticChannels x hrH x hrW]
+    std::vector<float> support;      ///< [hrH x hrW] 1 where some dense root samples the texel
+};
+
+/// Builds the static channels of `up`. Throws ValueError when the HR grid is not 2x or 4x the LR
+/// grid in both directions.
+SrStaticFeatures srStaticFeatures(const Upres& up);
+
+/// The model-shape config of these features (channels, static channels, factor, LR grid).
+SrConfig srShapeConfig(const SrStaticFeatures& f);
+
+/// One inference sample from an LR deformation image (Upres::lrDeformation output).
+SrSample srSample(const SrStaticFeatures& f, const GeometryImage& lr);
+/// The same from simulated guide positions [guides x samples] (world) and the head transform.
+SrSample srSample(const Upres& up, const SrStaticFeatures& f, const std::vector<Vec3f>& guidePositions,
+                  const RigidTransform& head);
+
+/// The HR image (deformation mode, HR grid and mask of `up`) holding `data` [C x H x W].
+GeometryImage hrFieldImage(const Upres& up, std::vector<float> data);
+
+/// The least-squares HR target (see above), factorised once per rest pose.
+class SrTargetBuilder {
+public:
+    /// `smoothness`: lambda relative to the mean diagonal of the data term, > 0.
+    explicit SrTargetBuilder(const Upres& up, double smoothness = 1e-3);
+    ~SrTargetBuilder();
+    SrTargetBuilder(SrTargetBuilder&&) noexcept;
+
+    /// [C x H x W] target for dense positions [dense x samples] (world) at head transform `head`.
+    std::vector<float> target(const std::vector<Vec3f>& densePositions, const RigidTransform& head) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> mImpl;
+};
+
+/// The SR stage of the pipeline: the network's HR field (de-normalised, data units) for
+/// Upres::fromField. Static features are computed for the Upres passed to the first call (and
+/// again if another one is passed). Throws ModelError (naming every field that differs) when
+/// the model does not fit `up`'s grids, samples or static channels. `threads`: LibTorch threads
+/// (0 = unchanged).
+SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int threads = 0);
+
+}  // namespace hairsr

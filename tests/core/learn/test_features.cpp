@@ -1,0 +1,170 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// SR features and targets on a small procedural scene: shapes and closed-form channels, the
+// least-squares target reproduces the simulated dense strands through Upres::fromField (the
+// representation is not the bottleneck), rigid motion gives a zero target, paired data set
+// generation and its HDF5 round trip, model/feature mismatches.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "core/base/error.h"
+#include "core/learn/dataset_gen.h"
+#include "core/learn/evaluate.h"
+#include "core/learn/sr_features.h"
+#include "core/upres/post_process.h"
+
+using namespace hairsr;
+
+namespace {
+
+ProceduralOptions smallOptions() {
+    ProceduralOptions o;
+    o.denseStrands = 1500;
+    o.samples = 16;
+    o.frames = 10;
+    o.lrSize = 16;
+    o.hrSize = 32;
+    return o;
+}
+
+struct Fixture {
+    PreparedScene scene;
+    PairedFrames frames;
+};
+
+const Fixture& fixture() {
+    static Fixture f = [] {
+        Fixture x;
+        ProceduralSceneSpec spec = sampleSceneSpec(DataSplit::Train, MotionRange::InRange, 1, 5, smallOptions());
+        spec.motion.kind = MotionKind::Shake;
+        spec.motion.amplitude = 0.8;
+        spec.groom.length = 0.25;
+        // Straight hair: a curl with a random phase per strand is a per-strand shape that no
+        // field sampled at the root can carry (measured: perfect field 12.1 mm vs bilinear
+        // 18.0 mm with curl 0.06, 2.9 mm vs 5.8 mm without; docs/model.md).
+        spec.groom.curl = 0;
+        x.scene = prepareProceduralScene(spec);
+        x.frames = simulatePaired(x.scene.scene.desc, x.scene.groom, &x.scene.colliders);
+        return x;
+    }();
+    return f;
+}
+
+}  // namespace
+
+TEST(SrFeatures, ShapesAndClosedFormChannels) {
+    const Upres& up = *fixture().scene.groom.upres;
+    SrStaticFeatures f = srStaticFeatures(up);
+    EXPECT_EQ(f.channels, 48);
+    EXPECT_EQ(f.factor, 2);
+    const size_t T = size_t(f.hrW) * size_t(f.hrH);
+    ASSERT_EQ(f.stat.size(), size_t(kSrStaticChannels) * T);
+    ASSERT_EQ(f.support.size(), T);
+    for (size_t t = 0; t < T; ++t) {
+        const Vec2f uv = up.options().hr.texelUV(t);
+        EXPECT_FLOAT_EQ(f.stat[14 * T + t], uv.x);
+        EXPECT_FLOAT_EQ(f.stat[15 * T + t], uv.y);
+        EXPECT_EQ(f.stat[16 * T + t], float(up.hrMask()[t]));
+        EXPECT_GE(f.stat[17 * T + t], 0.0f);
+        EXPECT_LE(f.stat[17 * T + t], 1.0f);
+        if (up.hrMask()[t]) EXPECT_GT(f.stat[12 * T + t], 0.0f) << "rest length at texel " << t;
+        else EXPECT_EQ(f.support[t], 0.0f);
+    }
+    SrSample s = srSample(up, f, fixture().frames.guides[3], fixture().frames.heads[3]);
+    EXPECT_NO_THROW(s.validate("test", false));
+    SrConfig c = srShapeConfig(f);
+    EXPECT_EQ(c.staticChannels, kSrStaticChannels);
+    EXPECT_EQ(c.lrWidth, 16);
+}
+
+TEST(SrFeatures, TargetFieldReproducesTheDenseSimulation) {
+    const Fixture& x = fixture();
+    const Upres& up = *x.scene.groom.upres;
+    SrTargetBuilder tb(up);
+    PositionErrorAccumulator target = makeAccumulators(x.scene.groom, 1)[0];
+    PositionErrorAccumulator field = makeAccumulators(x.scene.groom, 1)[0];
+    for (size_t i = 1; i < x.frames.frames(); ++i) {
+        const RigidTransform& h = x.frames.heads[i];
+        GeometryImage img = hrFieldImage(up, tb.target(x.frames.dense[i], h));
+        std::vector<Vec3f> p = up.fromField(img, x.frames.guides[i], h);
+        lengthProjection(p, up.denseOffsets(), up.denseRestLengths());
+        target.add(p, x.frames.dense[i]);
+        std::vector<Vec3f> q = up.apply(UpresMethod::Field, x.frames.guides[i], h);
+        lengthProjection(q, up.denseOffsets(), up.denseRestLengths());
+        field.add(q, x.frames.dense[i]);
+    }
+    const PositionError et = target.result(), ef = field.result();
+    std::printf("perfect-field error: mean %.3f mm (%.2f%% of length), p95 %.3f mm; bilinear field: mean %.3f mm\n",
+                et.mean * 1e3, et.meanPercent, et.p95 * 1e3, ef.mean * 1e3);
+    EXPECT_GT(et.samples, 0);
+    EXPECT_GT(ef.mean, 1e-4);          // the motion really deforms the hair
+    // The HR representation (with the length projection) halves the bilinear baseline's error;
+    // what remains is per-strand variation a root-sampled field cannot hold.
+    EXPECT_LT(et.mean, 0.6 * ef.mean);
+    EXPECT_LT(et.meanPercent, 1.5);
+}
+
+TEST(SrFeatures, RigidMotionGivesAZeroTarget) {
+    const Fixture& x = fixture();
+    const Upres& up = *x.scene.groom.upres;
+    SrTargetBuilder tb(up);
+    RigidTransform h{Quatd::fromAxisAngle({0.3, 1, 0}, 0.7), {0.2, -0.1, 0.5}};
+    std::vector<Vec3f> moved;
+    for (const Vec3f& p : up.dense().rest) moved.push_back(Vec3f(h.apply(Vec3d(p))));
+    std::vector<float> t = tb.target(moved, h);
+    float worst = 0;
+    for (float v : t) worst = std::max(worst, std::abs(v));
+    EXPECT_LT(worst, 1e-4f);
+    std::vector<Vec3f> bad = moved;
+    bad[5].x = NAN;
+    EXPECT_THROW(tb.target(bad, h), ValueError);
+    bad.pop_back();
+    EXPECT_THROW(tb.target(bad, h), ValueError);
+    EXPECT_THROW(SrTargetBuilder(up, 0.0), ValueError);
+}
+
+TEST(SrFeatures, DatasetRoundTripAndModelMismatch) {
+    const Fixture& x = fixture();
+    const Upres& up = *x.scene.groom.upres;
+    SrDataset data;
+    appendSamples(up, x.frames, data);
+    ASSERT_EQ(data.size(), x.frames.frames());
+    const auto file = std::filesystem::path(HAIRSR_BINARY_DIR) / "tests" / "learn_roundtrip.h5";
+    data.save(file);
+    SrDataset back = SrDataset::load(file);
+    ASSERT_EQ(back.size(), data.size());
+    EXPECT_EQ(back.get(4).hr, data.get(4).hr);
+    EXPECT_EQ(back.get(4).stat, data.get(4).stat);
+    std::filesystem::remove(file);
+
+    // An untrained model is the bilinear baseline and runs as the pipeline's SR stage.
+    SrConfig c = SrConfig::preset("small");
+    SrConfig shape = srShapeConfig(srStaticFeatures(up));
+    c.channels = shape.channels;
+    c.staticChannels = shape.staticChannels;
+    c.factor = shape.factor;
+    c.lrWidth = shape.lrWidth;
+    c.lrHeight = shape.lrHeight;
+    auto model = std::make_shared<SrModel>(SrModel::create(c, 3));
+    SuperResolve sr = makeSrStage(model, up, 1);
+    GeometryImage lr = up.lrDeformation(x.frames.guides[5], x.frames.heads[5]);
+    GeometryImage hr = sr(lr, up);
+    std::vector<float> bil = upsampleBilinear(lr.data, lr.channels, lr.height, lr.width, 2);
+    ASSERT_EQ(hr.data.size(), bil.size());
+    double worst = 0, size = 0;
+    for (size_t i = 0; i < bil.size(); ++i) {
+        worst = std::max(worst, double(std::abs(hr.data[i] - bil[i])));
+        size = std::max(size, double(std::abs(bil[i])));
+    }
+    EXPECT_GT(size, 1e-3);
+    EXPECT_LT(worst, 1e-5);
+
+    SrConfig wrong = c;
+    wrong.channels = 24;
+    EXPECT_THROW(makeSrStage(std::make_shared<SrModel>(SrModel::create(wrong, 1)), up), ModelError);
+    wrong = c;
+    wrong.lrWidth = wrong.lrHeight = 8;
+    EXPECT_THROW(makeSrStage(std::make_shared<SrModel>(SrModel::create(wrong, 1)), up), ModelError);
+    EXPECT_THROW(makeSrStage(nullptr, up), ModelError);
+}
