@@ -88,11 +88,21 @@ std::vector<float> encodeDeformation(const BoundStrands& rest, const std::vector
     return out;
 }
 
+namespace {
+/// RigidTransform::apply with the quaternion rotation inlined (the same operations in the same
+/// order as Quatd::rotate, so the same results); this runs per dense sample per frame.
+inline Vec3d applyInline(const RigidTransform& t, const Vec3d& v) {
+    const Vec3d q{t.rotation.x, t.rotation.y, t.rotation.z};
+    const Vec3d r = cross(q, v) * 2.0;
+    return (v + r * t.rotation.w + cross(q, r)) + t.translation;
+}
+}  // namespace
+
 void decodeStrandDeformation(const Vec3f* restStrand, const Frame& f, uint32_t samples,
                              const float* d, const RigidTransform& head, Vec3f* out) {
     for (uint32_t j = 0; j < samples; ++j) {
         Vec3d offset = f.vectorToWorld(Vec3d(d[3 * j], d[3 * j + 1], d[3 * j + 2]));
-        out[j] = Vec3f(head.apply(Vec3d(restStrand[j]) + offset));
+        out[j] = Vec3f(applyInline(head, Vec3d(restStrand[j]) + offset));
     }
 }
 

@@ -43,11 +43,33 @@ std::vector<Vec3f> reconstructField(const GeometryImage& field, const std::vecto
         throw ValueError("field reconstruction: " + std::to_string(stencils.size()) + " stencils for " +
                          std::to_string(dense.count()) + " strands");
     const uint32_t P = dense.samples;
+    const size_t C = size_t(field.channels), T = field.texels();
+    for (const Stencil& st : stencils)
+        for (int k = 0; k < st.count; ++k)
+            if (st.index[k] < 0 || size_t(st.index[k]) >= T)
+                throw ValueError("field reconstruction: a stencil refers to texel " + std::to_string(st.index[k]) +
+                                 " of " + std::to_string(T));
+    // Texel-major copy of the (small) field so that a strand's stencil reads contiguous
+    // channels; the sums run in the same order as GeometryImage::sample (same results).
+    std::vector<float> texelMajor(T * C);
+    for (size_t c = 0; c < C; ++c)
+        for (size_t t = 0; t < T; ++t) texelMajor[t * C + c] = field.data[c * T + t];
     std::vector<Vec3f> out(dense.count() * P);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, dense.count(), 256), [&](const tbb::blocked_range<size_t>& r) {
-        std::vector<float> d(size_t(field.channels));
+        std::vector<float> d(C);
         for (size_t s = r.begin(); s != r.end(); ++s) {
-            field.sample(stencils[s], d.data());
+            const Stencil& st = stencils[s];
+            const float* rows[4];
+            double w[4];
+            for (int k = 0; k < st.count; ++k) {
+                rows[k] = texelMajor.data() + size_t(st.index[k]) * C;
+                w[k] = double(st.weight[k]);
+            }
+            for (size_t c = 0; c < C; ++c) {
+                double v = 0;
+                for (int k = 0; k < st.count; ++k) v += w[k] * rows[k][c];
+                d[c] = float(v);
+            }
             decodeStrandDeformation(dense.strand(s), dense.frames[s], P, d.data(), head, &out[s * P]);
         }
     });

@@ -279,34 +279,80 @@ std::vector<float> SrTargetBuilder::target(const std::vector<Vec3f>& densePositi
     return out;
 }
 
+namespace {
+
+/// Resamples deformation channels [3 x from] -> [3 x to] per texel, linearly along the strand's
+/// sample index (samples are at equal arc length, so this is linear in arc length). `data` is
+/// [3 * from x texels], channel 3 j + axis for sample j.
+std::vector<float> resampleAlongStrand(const std::vector<float>& data, int from, int to, size_t texels) {
+    if (from == to) return data;
+    std::vector<float> out(size_t(3 * to) * texels);
+    for (int j = 0; j < to; ++j) {
+        const double t = to > 1 ? double(j) * (from - 1) / double(to - 1) : 0.0;
+        const int a = std::min(int(t), from - 1), b = std::min(a + 1, from - 1);
+        const float w = float(t - a);
+        for (int k = 0; k < 3; ++k) {
+            const float* ca = &data[size_t(3 * a + k) * texels];
+            const float* cb = &data[size_t(3 * b + k) * texels];
+            float* o = &out[size_t(3 * j + k) * texels];
+            for (size_t i = 0; i < texels; ++i) o[i] = ca[i] + (cb[i] - ca[i]) * w;
+        }
+    }
+    return out;
+}
+
+}  // namespace
+
 SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int threads) {
     if (!model) throw ModelError("SR stage: no model");
+    // A model trained at one number of strand samples serves strands of another: its deformation
+    // channels are resampled along the strand on the way in and out (the static channels do not
+    // depend on the sample count). Everything else (grids, factor, static channels) must match.
     struct State {
         std::shared_ptr<SrModel> model;
         const Upres* up = nullptr;
         SrStaticFeatures features;
+        int modelSamples = 0;
         std::mutex mutex;
     };
     auto st = std::make_shared<State>();
     st->model = std::move(model);
+    st->modelSamples = st->model->config().channels / 3;
+    auto check = [st](const SrStaticFeatures& f) {
+        SrConfig want = srShapeConfig(f);
+        if (st->modelSamples >= 2 && st->model->config().channels % 3 == 0) want.channels = st->model->config().channels;
+        const std::string diff = st->model->config().differences(want);
+        if (!diff.empty())
+            throw ModelError("SR stage: the model (" + st->model->config().name + ") does not fit the scene's grids: " + diff);
+    };
     st->up = &up;
     st->features = srStaticFeatures(up);
-    const std::string diff = st->model->config().differences(srShapeConfig(st->features));
-    if (!diff.empty())
-        throw ModelError("SR stage: the model (" + st->model->config().name + ") does not fit the scene's grids: " + diff);
+    check(st->features);
     if (threads > 0) st->model->setThreads(threads);
     st->model->setBatchSize(1);
-    return [st](const GeometryImage& lr, const Upres& u) {
+    return [st, check](const GeometryImage& lr, const Upres& u) {
         std::lock_guard<std::mutex> lock(st->mutex);
         if (&u != st->up) {
             SrStaticFeatures f = srStaticFeatures(u);
-            const std::string d = st->model->config().differences(srShapeConfig(f));
-            if (!d.empty()) throw ModelError("SR stage: the model does not fit the scene's grids: " + d);
+            check(f);
             st->features = std::move(f);
             st->up = &u;
         }
-        SrSample s = srSample(st->features, lr);
-        return hrFieldImage(u, st->model->predict(s));
+        const int dataSamples = int(lr.channels / 3);
+        if (dataSamples == st->modelSamples) {
+            SrSample s = srSample(st->features, lr);
+            return hrFieldImage(u, st->model->predict(s));
+        }
+        GeometryImage lrModel = lr;
+        lrModel.data = resampleAlongStrand(lr.data, dataSamples, st->modelSamples, size_t(lr.width) * lr.height);
+        lrModel.channels = 3 * st->modelSamples;
+        lrModel.samples = uint32_t(st->modelSamples);
+        SrStaticFeatures f = st->features;
+        f.channels = lrModel.channels;
+        SrSample s = srSample(f, lrModel);
+        std::vector<float> hr = st->model->predict(s);
+        const size_t hrTexels = size_t(u.options().hr.width) * u.options().hr.height;
+        return hrFieldImage(u, resampleAlongStrand(hr, st->modelSamples, dataSamples, hrTexels));
     };
 }
 

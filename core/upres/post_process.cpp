@@ -64,6 +64,8 @@ inline Vec3d placeOnRay(const Vec3d& parent, const Vec3d& target, const Vec3d& f
 bool pushOut(Vec3d& p, const SignedDistance& sdf, double margin) {
     bool moved = false;
     for (int k = 0; k < 4; ++k) {
+        // Distance first: the gradient (costly for a level set) only for points inside.
+        if (!(sdf(p, nullptr) < margin)) break;
         Vec3d n;
         double d = sdf(p, &n);
         if (!(d < margin)) break;
@@ -119,10 +121,14 @@ StrandPass projectStrand(Vec3f* pts, const float* rest, uint32_t n, const Signed
             double d = 0;
             bool known = false;  // d is the distance at the final p
             for (int k = 0; k < 8; ++k) {
-                Vec3d nrm;
-                d = (*sdf)(p, &nrm);
+                // Most samples are outside: ask for the distance alone, and for the gradient
+                // (which a level set pays extra lookups for) only when the sample is inside.
+                // A SignedDistance returns the same distance with or without the normal.
+                d = (*sdf)(p, nullptr);
                 known = true;
                 if (!(d < margin)) break;
+                Vec3d nrm;
+                d = (*sdf)(p, &nrm);
                 if (k == 0) ++out.pushed;
                 nrm = normalizedOr(nrm, Vec3d(0, 0, 1));
                 Vec3d q = p + nrm * (margin - d);

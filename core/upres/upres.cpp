@@ -224,7 +224,11 @@ std::vector<Vec3f> Upres::apply(UpresMethod method, const std::vector<Vec3f>& gu
     checkGuides(guidePositions);
     const uint32_t P = mDense.samples;
     const size_t N = mDense.count();
-    std::vector<Vec3f> out(N * P);
+    // Only the methods that write here allocate (field and paper build their own output).
+    std::vector<Vec3f> out;
+    if (method == UpresMethod::Interp || method == UpresMethod::InterpFtl || method == UpresMethod::Follow ||
+        method == UpresMethod::Delaunay)
+        out.resize(N * P);
     switch (method) {
         case UpresMethod::Interp:
         case UpresMethod::InterpFtl:

@@ -1,18 +1,26 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `hairsr train`: trains the SR network (core/sr/sr_train.h) on data sets written by
 // `hairsr dataset`, or on paired simulations of a scene's own groom under the procedural
-// training motions (`--scene`), validated on held-out motions.
+// training motions (`--scene`), validated on held-out motions. `--plot` draws the loss curves
+// (this run and, with `--plot-also`, earlier runs' loss logs) as a PNG.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
 #include "core/base/error.h"
 #include "core/learn/dataset_gen.h"
+#include "core/learn/evaluate.h"
+#include "core/render/plot.h"
 #include "core/sr/sr_train.h"
 #include "plugin/cli/run_context.h"
 #include "plugin/cli/sr_bridge.h"
+#include "io/image/png.h"
 
 namespace hairsr::cli {
 
@@ -21,7 +29,10 @@ namespace fs = std::filesystem;
 namespace {
 
 struct TrainArgs {
-    std::string data, val, scene, size = "default", output, from, lossCsv, checkpoint, schedule = "cosine";
+    std::string data, val, scene, size = "default", output, from, lossCsv, checkpoint, schedule = "cosine", plot;
+    std::vector<std::string> plotAlso;
+    std::string compare = "default";
+    double plotBaselineMm = 0;
     int steps = 0, batch = 8, patch = 0, motions = 8, valMotions = 2, frames = 24, validateEvery = 100;
     double learningRate = 1e-3;
     uint64_t seed = 1;
@@ -42,9 +53,166 @@ void applyTrainOptions(const TrainArgs& a, const GlobalOptions& g, TrainOptions&
     else if (a.resume) o.checkpointDir = a.output + ".ckpt";
 }
 
+
+/// One run's loss log: train loss per step (normalised units), validation RMS (metres) at the
+/// steps it ran.
+struct LossLog {
+    std::string name;
+    std::vector<double> step, train;
+    std::vector<double> valStep, valRms;
+};
+
+LossLog lossLogOf(const TrainReport& r, const std::string& name) {
+    LossLog l;
+    l.name = name;
+    for (size_t i = 0; i < r.trainLoss.size(); ++i) {
+        l.step.push_back(double(i + 1));
+        l.train.push_back(r.trainLoss[i]);
+    }
+    for (size_t i = 0; i < r.valSteps.size() && i < r.valRms.size(); ++i) {
+        l.valStep.push_back(r.valSteps[i]);
+        l.valRms.push_back(r.valRms[i]);
+    }
+    return l;
+}
+
+/// Reads a loss log written by writeLossCsv (`step,train_loss,learning_rate,val_rms`).
+LossLog readLossCsv(const fs::path& file) {
+    std::ifstream in(file);
+    if (!in) throw IoError("--plot-also " + file.string() + ": cannot open the loss log");
+    LossLog l;
+    l.name = file.filename().string();
+    for (const char* suffix : {".loss.csv", ".csv", ".hsrm"}) {
+        const std::string sfx = suffix;
+        if (l.name.size() > sfx.size() && l.name.compare(l.name.size() - sfx.size(), sfx.size(), sfx) == 0)
+            l.name.resize(l.name.size() - sfx.size());
+    }
+    std::string line;
+    int lineNo = 0;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (lineNo == 1) {
+            if (line.rfind("step,train_loss", 0) != 0)
+                throw FormatError("--plot-also " + file.string() + ": line 1 is not the loss-log header "
+                                  "'step,train_loss,learning_rate,val_rms'");
+            continue;
+        }
+        if (line.empty()) continue;
+        std::vector<std::string> f;
+        std::stringstream ss(line);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) f.push_back(cell);
+        if (line.back() == ',') f.emplace_back();
+        if (f.size() != 4)
+            throw FormatError("--plot-also " + file.string() + ": line " + std::to_string(lineNo) + " has " +
+                              std::to_string(f.size()) + " fields, expected 4");
+        try {
+            const double step = std::stod(f[0]);
+            l.step.push_back(step);
+            l.train.push_back(std::stod(f[1]));
+            if (!f[3].empty()) {
+                l.valStep.push_back(step);
+                l.valRms.push_back(std::stod(f[3]));
+            }
+        } catch (const std::logic_error&) {
+            throw FormatError("--plot-also " + file.string() + ": line " + std::to_string(lineNo) +
+                              ": a field is not a number");
+        }
+    }
+    if (l.step.empty()) throw FormatError("--plot-also " + file.string() + ": no steps in the loss log");
+    return l;
+}
+
+/// Centred moving average over `window` steps (shorter at the ends).
+std::vector<double> movingAverage(const std::vector<double>& y, int window) {
+    std::vector<double> out(y.size());
+    const int half = window / 2;
+    for (int i = 0; i < int(y.size()); ++i) {
+        double sum = 0;
+        int n = 0;
+        for (int j = std::max(0, i - half); j <= std::min(int(y.size()) - 1, i + half); ++j) {
+            if (std::isfinite(y[j])) {
+                sum += y[j];
+                ++n;
+            }
+        }
+        out[i] = n > 0 ? sum / n : std::nan("");
+    }
+    return out;
+}
+
+/// Two panels stacked: train loss (normalised, log) and validation RMS in mm (log) against
+/// step, one colour per run; the bilinear baseline of this run's validation set as a grey line.
+void writeLossPlot(const fs::path& file, const std::vector<LossLog>& runs, double baselineRms, Progress* progress) {
+    std::vector<PlotSeries> trainSeries, valSeries;
+    double maxStep = 1;
+    for (size_t k = 0; k < runs.size(); ++k) {
+        const LossLog& l = runs[k];
+        if (!l.step.empty()) maxStep = std::max(maxStep, l.step.back());
+        const Rgb colour = plotPaletteColour(k);
+        const int window = std::max(1, int(l.step.size() / 40) | 1);
+        PlotSeries raw;
+        raw.x = l.step;
+        raw.y = l.train;
+        raw.colour = Rgb{uint8_t(255 - (255 - colour.r) / 4), uint8_t(255 - (255 - colour.g) / 4),
+                         uint8_t(255 - (255 - colour.b) / 4)};
+        raw.lineWidth = 1.0;
+        trainSeries.push_back(raw);
+        PlotSeries avg;
+        avg.name = l.name + " (" + std::to_string(window) + "-step mean)";
+        avg.x = l.step;
+        avg.y = movingAverage(l.train, window);
+        avg.colour = colour;
+        trainSeries.push_back(avg);
+        if (!l.valRms.empty()) {
+            PlotSeries v;
+            v.name = l.name;
+            v.x = l.valStep;
+            for (double m : l.valRms) v.y.push_back(m * 1e3);
+            v.colour = colour;
+            v.markers = true;
+            valSeries.push_back(v);
+        }
+    }
+    PlotOptions top;
+    top.width = 900;
+    top.height = 420;
+    top.logY = true;
+    top.title = "training loss";
+    top.xLabel = "step";
+    top.yLabel = "loss (normalised units)";
+    top.xMin = 0;
+    top.xMax = maxStep;
+    Image8 a = renderPlot(trainSeries, top, nullptr, progress);
+    if (baselineRms > 0) {
+        PlotSeries b;
+        b.name = "bilinear baseline";
+        b.x = {0, maxStep};
+        b.y = {baselineRms * 1e3, baselineRms * 1e3};
+        b.colour = Rgb{110, 110, 110};
+        b.lineWidth = 1.5;
+        valSeries.push_back(b);
+    }
+    PlotOptions bottom = top;
+    bottom.title = "validation RMS";
+    bottom.yLabel = "RMS (mm)";
+    Image8 c = renderPlot(valSeries, bottom, nullptr, progress);
+    Image8 out(a.width, a.height + c.height, 3);
+    std::copy(a.pixels.begin(), a.pixels.end(), out.pixels.begin());
+    std::copy(c.pixels.begin(), c.pixels.end(), out.pixels.begin() + std::ptrdiff_t(a.pixels.size()));
+    writePng(file, out);
+}
+
 int finishTraining(const TrainArgs& a, CliProgress& progress, const TrainReport& r) {
     const fs::path csv = a.lossCsv.empty() ? fs::path(a.output + ".loss.csv") : fs::path(a.lossCsv);
     writeLossCsv(csv, r);
+    if (!a.plot.empty()) {
+        std::vector<LossLog> runs;
+        for (const std::string& f : a.plotAlso) runs.push_back(readLossCsv(f));
+        runs.push_back(lossLogOf(r, fs::path(a.output).stem().string()));
+        writeLossPlot(a.plot, runs, a.plotBaselineMm > 0 ? a.plotBaselineMm * 1e-3 : r.baselineValRms, &progress);
+    }
     std::string line = "wrote " + a.output + " (" + r.config.name + ", " + std::to_string(r.steps) + " steps in " +
                        std::to_string(int(r.seconds + 0.5)) + " s; loss log " + csv.string() + ")";
     if (!r.valRms.empty()) {
@@ -54,7 +222,6 @@ int finishTraining(const TrainArgs& a, CliProgress& progress, const TrainReport&
         line += buf;
     }
     progress.info(line);
-    progress.finish(true, a.output);
     return 0;
 }
 
@@ -85,7 +252,51 @@ int runTrainData(const TrainArgs& a, const GlobalOptions& g) {
     TrainOptions o;
     applyTrainOptions(a, g, o, 2000);
     TrainReport r = trainSrModel(c, train, val.empty() ? nullptr : &val, o, a.output, &progress);
-    return finishTraining(a, progress, r);
+    const int rc = finishTraining(a, progress, r);
+    progress.finish(true, a.output);
+    return rc;
+}
+
+/// Position error of the trained model, the `--compare` model and the network-free methods on
+/// the held-out motions (DESIGN.md section 5), printed as a markdown table.
+void reportHeldOut(const TrainArgs& a, const GlobalOptions& g, RunContext& ctx, const std::vector<SceneDesc>& scenes,
+                   const std::vector<PairedFrames>& frames, CliProgress& progress) {
+    const Upres& up = *ctx.groom->upres;
+    std::vector<EvalMethod> methods;
+    auto addModel = [&](const fs::path& file, const std::string& label) {
+        auto model = std::make_shared<SrModel>(SrModel::load(file));
+        methods.push_back({label, "sr", makeSrStage(model, up, g.threads)});
+    };
+    addModel(a.output, "sr " + fs::path(a.output).stem().string() + " (this groom)");
+    if (a.compare != "none") {
+        const fs::path other = a.compare == "default" ? defaultModelPath() : fs::path(a.compare);
+        try {
+            addModel(other, "sr " + other.stem().string());
+        } catch (const ModelError& e) {
+            progress.warn(std::string("--compare: ") + e.what() + "; not compared");
+        }
+    }
+    for (const char* n : {"field", "paper", "interp", "interp-ftl"}) methods.push_back({n, n, {}});
+    std::vector<PositionErrorAccumulator> acc = makeAccumulators(*ctx.groom, methods.size());
+    std::vector<MethodResult> res;
+    std::vector<double> ms(methods.size(), 0.0);
+    for (size_t i = 0; i < scenes.size(); ++i) {
+        res = evaluateMethods(scenes[i], *ctx.groom, &ctx.colliders, frames[i], methods, &acc, &progress);
+        for (size_t k = 0; k < res.size() && k < ms.size(); ++k) ms[k] += res[k].msPerFrame / double(scenes.size());
+        progress.report("evaluate held-out motions", int64_t(i + 1), int64_t(scenes.size()));
+    }
+    const double mm = ctx.scene().metresPerUnit * 1e3;
+    progress.info("position error on " + std::to_string(scenes.size()) + " held-out motions x " +
+                  std::to_string(a.frames) + " frames (non-guide strands, every frame but the first):");
+    progress.info("| method | mean mm | p95 mm | mean % len | p95 % len | ms/frame |");
+    progress.info("|---|---|---|---|---|---|");
+    for (size_t k = 0; k < res.size(); ++k) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "| %s | %.2f | %.2f | %.2f | %.2f | %.1f |", res[k].label.c_str(),
+                      res[k].error.mean * mm, res[k].error.p95 * mm, res[k].error.meanPercent,
+                      res[k].error.p95Percent, ms[k]);
+        progress.info(buf);
+    }
 }
 
 int runTrainScene(const TrainArgs& a, const GlobalOptions& g) {
@@ -95,11 +306,17 @@ int runTrainScene(const TrainArgs& a, const GlobalOptions& g) {
     const SceneDesc& desc = ctx->scene();
     const Upres& up = *ctx->groom->upres;
     SrDataset train, val;
+    std::vector<SceneDesc> valScenes;
+    std::vector<PairedFrames> valFrames;
     auto collect = [&](DataSplit split, int count, SrDataset& out) {
         std::vector<SceneDesc> scenes = sceneWithMotions(desc, split, MotionRange::InRange, count, a.frames, a.seed);
         for (size_t i = 0; i < scenes.size(); ++i) {
             PairedFrames f = simulatePaired(scenes[i], *ctx->groom, &ctx->colliders, &progress);
             appendSamples(up, f, out);
+            if (split == DataSplit::Val) {
+                valScenes.push_back(scenes[i]);
+                valFrames.push_back(std::move(f));
+            }
             progress.report(split == DataSplit::Train ? "simulate train motions" : "simulate held-out motions",
                             int64_t(i + 1), int64_t(scenes.size()));
         }
@@ -114,7 +331,21 @@ int runTrainScene(const TrainArgs& a, const GlobalOptions& g) {
     TrainOptions o;
     applyTrainOptions(a, g, o, 400);
     TrainReport r = trainSrModel(c, train, val.empty() ? nullptr : &val, o, a.output, &progress);
-    return finishTraining(a, progress, r);
+    const int rc = finishTraining(a, progress, r);
+    if (!valScenes.empty()) reportHeldOut(a, g, *ctx, valScenes, valFrames, progress);
+    progress.finish(true, a.output);
+    return rc;
+}
+
+/// `--plot` with only `--plot-also`: redraws earlier runs' loss logs, trains nothing.
+int runPlotOnly(const TrainArgs& a, const GlobalOptions& g) {
+    CliProgress progress(parseProgressMode(g.progress), g.quiet);
+    std::vector<LossLog> runs;
+    for (const std::string& f : a.plotAlso) runs.push_back(readLossCsv(f));
+    writeLossPlot(a.plot, runs, a.plotBaselineMm * 1e-3, &progress);
+    progress.info("wrote " + a.plot + " (" + std::to_string(runs.size()) + " loss logs)");
+    progress.finish(true, a.plot);
+    return 0;
 }
 
 }  // namespace
@@ -128,7 +359,8 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--val", a->val, "validation data set (.h5)");
     auto* scene = cmd->add_option("--scene", a->scene, "train on this scene's groom (paired simulations)");
     data->excludes(scene);
-    cmd->add_option("-o,--output", a->output, "model file to write (.hsrm)")->required();
+    cmd->add_option("-o,--output", a->output, "model file to write (.hsrm); required unless only redrawing loss "
+                                              "logs (--plot with --plot-also, no --data/--scene)");
     cmd->add_option("--size", a->size, "small, default or large")->check(CLI::IsMember({"small", "default", "large"}));
     cmd->add_option("--from", a->from, "take the architecture of this model ('default' = the shipped one, "
                                        "'scratch' = --size)");
@@ -142,12 +374,30 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--loss-csv", a->lossCsv, "loss log (default MODEL.loss.csv)");
     cmd->add_option("--checkpoint", a->checkpoint, "checkpoint folder (default MODEL.ckpt with --resume)");
     cmd->add_flag("--resume", a->resume, "continue from the checkpoint");
+    cmd->add_option("--plot", a->plot, "also draw the loss curves (train loss, validation RMS against step) as "
+                                       "this PNG");
+    cmd->add_option("--plot-also", a->plotAlso, "with --plot: overlay earlier runs' loss logs (MODEL.loss.csv; "
+                                                "repeatable); without --data/--scene only redraws them");
+    cmd->add_option("--plot-baseline", a->plotBaselineMm, "with --plot: the bilinear validation RMS line, mm "
+                                                          "(default: this run's)")->check(CLI::PositiveNumber);
     cmd->add_option("--motions", a->motions, "--scene: training motions")->check(CLI::Range(1, 10000));
     cmd->add_option("--val-motions", a->valMotions, "--scene: held-out validation motions")->check(CLI::Range(0, 10000));
     cmd->add_option("--frames", a->frames, "--scene: frames per motion")->check(CLI::Range(2, 100000));
+    cmd->add_option("--compare", a->compare, "--scene: also evaluate this model on the held-out motions "
+                                             "('default' = the shipped one, 'none' = skip)");
     addCommonOptions(*cmd, g);
     cmd->callback([a, &g] {
-        if (a->data.empty() && a->scene.empty()) throw CLI::ValidationError("train", "give --data or --scene");
+        if (!a->plotAlso.empty() && a->plot.empty()) throw CLI::ValidationError("--plot-also", "needs --plot");
+        for (const std::string& f : a->plotAlso)
+            if (!fs::is_regular_file(f)) throw CLI::ValidationError("--plot-also", f + ": no such loss log");
+        if (a->data.empty() && a->scene.empty()) {
+            if (a->plot.empty() || a->plotAlso.empty())
+                throw CLI::ValidationError("train", "give --data or --scene (or --plot with --plot-also to redraw "
+                                                    "loss logs)");
+            g.run = [a, &g] { return runPlotOnly(*a, g); };
+            return;
+        }
+        if (a->output.empty()) throw CLI::ValidationError("--output", "give the model file to write (-o)");
         g.run = [a, &g] { return a->scene.empty() ? runTrainData(*a, g) : runTrainScene(*a, g); };
     });
 }
