@@ -11,6 +11,9 @@
 #include <limits>
 #include <mutex>
 #include <sstream>
+#include <unordered_map>
+#include <utility>
+#include <vector>
 
 #include "core/base/error.h"
 
@@ -28,6 +31,89 @@ public:
 private:
     Progress* mProgress;
 };
+
+uint64_t edgeKey(int32_t a, int32_t b) { return (uint64_t(uint32_t(a)) << 32) | uint32_t(b); }
+
+}  // namespace
+
+TriMesh capOpenBorders(const TriMesh& mesh, int* loops) {
+    if (loops) *loops = 0;
+    // Undirected edge use counts and the directed half-edges present.
+    std::unordered_map<uint64_t, int> uses;
+    std::unordered_map<uint64_t, char> directed;
+    uses.reserve(mesh.triangles.size() * 3);
+    directed.reserve(mesh.triangles.size() * 3);
+    for (const auto& t : mesh.triangles)
+        for (int e = 0; e < 3; ++e) {
+            const int32_t a = t[size_t(e)], b = t[size_t((e + 1) % 3)];
+            if (a == b) continue;
+            ++uses[edgeKey(std::min(a, b), std::max(a, b))];
+            directed[edgeKey(a, b)] = 1;
+        }
+    // Border graph: edges used by exactly one triangle (orientation is not trusted).
+    std::unordered_map<int32_t, std::vector<int32_t>> adj;
+    for (const auto& [k, n] : uses) {
+        if (n != 1) continue;
+        const int32_t a = int32_t(k >> 32), b = int32_t(k & 0xffffffffu);
+        adj[a].push_back(b);
+        adj[b].push_back(a);
+    }
+    TriMesh out = mesh;
+    if (adj.empty()) return out;
+    std::unordered_map<uint64_t, char> used;  // undirected border edges already in a loop
+    auto take = [&](int32_t a, int32_t b) {
+        return used.emplace(edgeKey(std::min(a, b), std::max(a, b)), 1).second;
+    };
+    // Deterministic order: walk from the smallest vertex index first.
+    std::vector<int32_t> starts;
+    for (const auto& kv : adj) starts.push_back(kv.first);
+    std::sort(starts.begin(), starts.end());
+    for (auto& kv : adj) std::sort(kv.second.begin(), kv.second.end());
+    for (int32_t s : starts) {
+        for (;;) {
+            // Start a loop on an unused border edge at s.
+            std::vector<int32_t> loop{s};
+            int32_t cur = s;
+            bool closed = false;
+            for (;;) {
+                int32_t next = -1;
+                for (int32_t n : adj[cur])
+                    if (!used.count(edgeKey(std::min(cur, n), std::max(cur, n)))) {
+                        next = n;
+                        break;
+                    }
+                if (next < 0) break;  // a dead end (non-manifold border): nothing to close
+                take(cur, next);
+                if (next == s) {
+                    closed = true;
+                    break;
+                }
+                loop.push_back(next);
+                cur = next;
+            }
+            if (loop.size() == 1 && !closed) break;  // no unused edge left at s
+            if (!closed || loop.size() < 3) continue;
+            // Fan about the loop's centroid; each cap triangle runs against the half-edge of
+            // the triangle it meets, so a consistently oriented mesh stays consistent.
+            Vec3d c(0, 0, 0);
+            for (int32_t v : loop) c += Vec3d(mesh.vertices[size_t(v)]);
+            c = c / double(loop.size());
+            const int32_t ci = int32_t(out.vertices.size());
+            out.vertices.push_back(Vec3f(c));
+            for (size_t i = 0; i < loop.size(); ++i) {
+                const int32_t a = loop[i], b = loop[(i + 1) % loop.size()];
+                if (directed.count(edgeKey(a, b)))
+                    out.triangles.push_back({b, a, ci});
+                else
+                    out.triangles.push_back({a, b, ci});
+            }
+            if (loops) ++*loops;
+        }
+    }
+    return out;
+}
+
+namespace {
 
 class MeshLevelSetCollider : public Collider {
 public:
@@ -106,11 +192,16 @@ private:
 
 }  // namespace
 
-std::unique_ptr<Collider> makeMeshCollider(const TriMesh& mesh, const MeshColliderOptions& o,
+std::unique_ptr<Collider> makeMeshCollider(const TriMesh& input, const MeshColliderOptions& o,
                                            Progress* progress) {
-    const std::string where = "mesh collider '" + mesh.name + "'";
-    mesh.validate(where);
-    if (mesh.triangles.empty()) throw ValueError(where + ": the mesh has no triangles");
+    const std::string where = "mesh collider '" + input.name + "'";
+    input.validate(where);
+    if (input.triangles.empty()) throw ValueError(where + ": the mesh has no triangles");
+    // OpenVDB decides inside/outside by flooding the exterior through voxels the surface does
+    // not cut; through an eye hole or the open bottom of a bust the flood reaches the whole
+    // interior, which then reads as outside. Closing every border loop first gives it a
+    // watertight surface.
+    const TriMesh mesh = capOpenBorders(input);
     if (!(std::isfinite(o.voxelSize) && o.voxelSize > 0)) {
         std::ostringstream os;
         os << where << ": voxel size = " << o.voxelSize << " scene units must be finite and > 0";

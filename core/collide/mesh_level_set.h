@@ -8,6 +8,11 @@
 // distance and a gradient that points out. Outside the exterior band the answer is a lower
 // bound of the distance (at least the band width, or the distance to the grid's bounds),
 // which is all a collider needs there. OpenVDB stays inside mesh_level_set.cpp.
+//
+// Open meshes: a scanned or modelled bust has borders (eye holes, the mouth, the cut at the
+// bottom of the neck). The voxeliser's exterior flood would leak through them and mark the
+// whole interior as outside, so every border loop is first closed by a fan about its centroid
+// (capOpenBorders). An open sheet still encloses no volume after that and is rejected.
 #pragma once
 
 #include <memory>
@@ -25,10 +30,18 @@ struct MeshColliderOptions {
     int64_t maxVoxels = int64_t(512) * 512 * 512;  ///< refuse grids whose bounds hold more
 };
 
-/// Builds a level-set collider from a closed triangle mesh in scene units (its rest pose).
-/// Throws ValueError for an invalid or empty mesh, a bad voxel size, a grid over
-/// `maxVoxels`, or a mesh that encloses no volume (an open patch); Cancelled when
-/// `progress` asks. The collider's name is the mesh's name.
+/// The mesh with each closed loop of border edges (edges used by one triangle) filled by a
+/// triangle fan about the loop's centroid (one new vertex per loop, appended after the
+/// mesh's own). Cap triangles are oriented against the triangles they meet. Border chains
+/// that do not close (non-manifold borders) are left open. `loops` (may be null) receives
+/// the number of loops closed. A closed mesh comes back unchanged.
+TriMesh capOpenBorders(const TriMesh& mesh, int* loops = nullptr);
+
+/// Builds a level-set collider from a triangle mesh in scene units (its rest pose); open
+/// borders are closed first (capOpenBorders), so a bust with eye holes and an open bottom
+/// still has its inside negative. Throws ValueError for an invalid or empty mesh, a bad
+/// voxel size, a grid over `maxVoxels`, or a mesh that encloses no volume even once closed
+/// (a flat patch); Cancelled when `progress` asks. The collider's name is the mesh's name.
 std::unique_ptr<Collider> makeMeshCollider(const TriMesh& mesh, const MeshColliderOptions& options,
                                            Progress* progress = nullptr);
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "core/base/error.h"
@@ -111,6 +112,79 @@ TEST(MeshLevelSet, BadInputIsAValueError) {
     } catch (const ValueError& e) {
         EXPECT_NE(std::string(e.what()).find("scalp"), std::string::npos) << e.what();
     }
+}
+
+namespace {
+// The icosphere with every triangle whose centroid lies in one of the given caps
+// (direction, cos of half-angle) removed: a ball with round holes, like a bust's eye holes
+// and open bottom.
+TriMesh holedSphere(const std::vector<std::pair<Vec3d, double>>& holes) {
+    TriMesh s = test::icosphere({0, 0, 0}, 1.0, 3);
+    TriMesh out = s;
+    out.name = "bust";
+    out.triangles.clear();
+    for (const auto& t : s.triangles) {
+        const Vec3d c = (Vec3d(s.vertices[size_t(t[0])]) + Vec3d(s.vertices[size_t(t[1])]) +
+                         Vec3d(s.vertices[size_t(t[2])])) / 3.0;
+        bool cut = false;
+        for (const auto& [dir, cosAngle] : holes)
+            if (dot(normalizedOr(c, Vec3d(1, 0, 0)), dir) > cosAngle) cut = true;
+        if (!cut) out.triangles.push_back(t);
+    }
+    return out;
+}
+}  // namespace
+
+TEST(MeshLevelSet, OpenMeshWithHolesStillHasAnInterior) {
+    // Two small "eye holes" and a wide open bottom (60 degrees half-angle).
+    const Vec3d eyeL = normalizedOr(Vec3d(-0.35, 0.2, 1), Vec3d(0, 0, 1));
+    const Vec3d eyeR = normalizedOr(Vec3d(0.35, 0.2, 1), Vec3d(0, 0, 1));
+    TriMesh bust = holedSphere({{eyeL, std::cos(0.25)}, {eyeR, std::cos(0.25)},
+                                {Vec3d(0, -1, 0), std::cos(1.05)}});
+    int loops = 0;
+    const TriMesh closed = capOpenBorders(bust, &loops);
+    EXPECT_EQ(loops, 3);
+    EXPECT_EQ(closed.vertices.size(), bust.vertices.size() + 3);
+    EXPECT_GT(closed.triangles.size(), bust.triangles.size());
+    // Closed now: every edge used by exactly two triangles, in opposite directions.
+    std::map<std::pair<int, int>, int> directed;
+    for (const auto& t : closed.triangles)
+        for (int e = 0; e < 3; ++e) ++directed[{t[size_t(e)], t[size_t((e + 1) % 3)]}];
+    for (const auto& [e, n] : directed) {
+        EXPECT_EQ(n, 1) << e.first << "-" << e.second;
+        EXPECT_EQ(directed.count({e.second, e.first}), 1u) << e.first << "-" << e.second;
+    }
+
+    const double voxel = 0.04;
+    auto c = makeMeshCollider(bust, voxel);
+    EXPECT_EQ(c->name(), "bust");
+    // The interior is inside, deep down and just under the intact surface.
+    EXPECT_NEAR(c->signedDistance({0, 0, 0}), -0.5, 0.1);  // the bottom cap is at y = -0.5
+    EXPECT_NEAR(c->signedDistance({0, 0.5, 0}), -0.5, 0.05);
+    for (double r : {0.2, 0.5, 0.8}) {
+        Vec3d n;
+        EXPECT_LT(c->signedDistance({0, r, 0}, &n), 0) << "r=" << r;
+        EXPECT_LT(c->signedDistance({r, 0.1, 0}), 0) << "r=" << r;
+        EXPECT_LT(c->signedDistance({0, 0.1, -r}), 0) << "r=" << r;
+    }
+    Vec3d n;
+    EXPECT_NEAR(c->signedDistance({0, 0.9, 0}, &n), -0.1, voxel + 0.02);
+    EXPECT_GT(n.y, 0.9);  // the top of the head pushes out, up
+    // Behind an eye hole, inside the head: inside; in front of it: outside.
+    EXPECT_LT(c->signedDistance(eyeL * 0.8), 0);
+    EXPECT_GT(c->signedDistance(eyeL * 1.1), 0);
+    // Below the open bottom: outside.
+    EXPECT_GT(c->signedDistance({0, -0.8, 0}), 0);
+    EXPECT_GT(c->signedDistance({0, 1.2, 0}), 0);
+}
+
+TEST(MeshLevelSet, ClosedMeshIsNotCapped) {
+    int loops = -1;
+    const TriMesh s = test::icosphere({0, 0, 0}, 1.0, 2);
+    const TriMesh c = capOpenBorders(s, &loops);
+    EXPECT_EQ(loops, 0);
+    EXPECT_EQ(c.vertices.size(), s.vertices.size());
+    EXPECT_EQ(c.triangles, s.triangles);
 }
 
 TEST(MeshLevelSet, CancelThrows) {
