@@ -160,8 +160,24 @@ TEST(SrFeatures, DatasetRoundTripAndModelMismatch) {
     EXPECT_GT(size, 1e-3);
     EXPECT_LT(worst, 1e-5);
 
+    // A model trained at another strand sample count runs: its deformation channels are
+    // resampled along the strand. An untrained one is still bilinear, up to the resampling
+    // (which is exact for offsets linear along the strand, and close for these).
+    SrConfig fewer = c;
+    fewer.channels = 3 * 4;
+    SuperResolve sr4 = makeSrStage(std::make_shared<SrModel>(SrModel::create(fewer, 1)), up, 1);
+    GeometryImage hr4 = sr4(lr, up);
+    ASSERT_EQ(hr4.data.size(), bil.size());
+    // Root and tip samples survive resampling exactly (they are samples of both layouts).
+    const size_t texels = size_t(hr4.width) * hr4.height;
+    const int P = lr.channels / 3;
+    for (int k = 0; k < 3; ++k)
+        for (size_t t = 0; t < texels; ++t) {
+            EXPECT_NEAR(hr4.data[size_t(k) * texels + t], bil[size_t(k) * texels + t], 1e-5);
+            EXPECT_NEAR(hr4.data[size_t(3 * (P - 1) + k) * texels + t], bil[size_t(3 * (P - 1) + k) * texels + t], 1e-5);
+        }
     SrConfig wrong = c;
-    wrong.channels = 24;
+    wrong.channels = 25;  // not three per sample
     EXPECT_THROW(makeSrStage(std::make_shared<SrModel>(SrModel::create(wrong, 1)), up), ModelError);
     wrong = c;
     wrong.lrWidth = wrong.lrHeight = 8;
