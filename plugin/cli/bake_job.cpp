@@ -28,6 +28,14 @@ BakeResult runBake(const BakeJob& job, const GlobalOptions& g, CliProgress& prog
     std::optional<DenseMethod> method;
     if (!fullSim) method = DenseMethod::parse(methodName);
     r.method = methodName;
+    // Check the output before any heavy set-up, so a typo fails at once.
+    {
+        const fs::path out = job.output.empty() ? peek.output : job.output;
+        if (out.empty()) throw ValueError(job.scene + ": no output: give -o or set \"output\" in the scene");
+        if (out.extension() != ".abc") throw ValueError(out.string() + ": the output must be an Alembic cache (.abc)");
+        if (!out.parent_path().empty() && !fs::is_directory(out.parent_path()))
+            throw IoError(out.string() + ": the output folder does not exist");
+    }
 
     auto ctx = openScene(job.scene, g, progress, true, !fullSim, !fullSim);
     const SceneDesc& desc = ctx->scene();
@@ -37,11 +45,6 @@ BakeResult runBake(const BakeJob& job, const GlobalOptions& g, CliProgress& prog
                          " lies outside the scene's frames " + std::to_string(desc.frameStart) + "-" +
                          std::to_string(desc.frameEnd));
     r.output = job.output.empty() ? desc.output : job.output;
-    if (r.output.empty()) throw ValueError(job.scene + ": no output: give -o or set \"output\" in the scene");
-    if (r.output.extension() != ".abc")
-        throw ValueError(r.output.string() + ": the output must be an Alembic cache (.abc)");
-    if (!r.output.parent_path().empty() && !fs::is_directory(r.output.parent_path()))
-        throw IoError(r.output.string() + ": the output folder does not exist");
 
     const bool colliders = !ctx->colliders.empty();
     (colliders ? r.stagesRun : r.stagesSkipped).push_back("collisions");
