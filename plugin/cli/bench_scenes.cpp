@@ -180,14 +180,26 @@ BenchScene buildBenchScene(const BenchSceneSpec& spec) {
     return sc;
 }
 
-BenchScene writeBenchScene(const BenchSceneSpec& spec, const fs::path& dir) {
-    BenchScene sc = buildBenchScene(spec);
+namespace {
+
+/// Writes a bench scene's files into `dir` (scalp, groom, the given collider meshes, the scene
+/// file) and points the scene at them.
+void writeSceneFiles(BenchScene& sc, const TriMesh& scalp, const std::vector<TriMesh>* colliderMeshes,
+                     const fs::path& dir) {
     std::error_code ec;
     fs::create_directories(dir, ec);
     if (ec) throw IoError(dir.string() + ": cannot create the bench scene folder: " + ec.message());
     const fs::path abs = fs::absolute(dir);
-    writeObjMesh(abs / "scalp.obj", scalpCap(12, 48));
+    writeObjMesh(abs / "scalp.obj", scalp);
     writeCurves(abs / "groom.hair", sc.groom, CurveFormat::CyHair);
+    if (colliderMeshes)
+        for (size_t i = 0; i < sc.desc.colliders.size(); ++i) {
+            ColliderDesc& c = sc.desc.colliders[i];
+            if (c.shape != ColliderShape::Mesh) continue;
+            const fs::path mesh = abs / (c.name + ".obj");
+            writeObjMesh(mesh, colliderMeshes->at(i));
+            c.mesh.path = mesh;
+        }
     sc.desc.scalp.path = abs / "scalp.obj";
     sc.desc.groom.path = abs / "groom.hair";
     sc.desc.groom.format = "hair";
@@ -195,6 +207,13 @@ BenchScene writeBenchScene(const BenchSceneSpec& spec, const fs::path& dir) {
     sc.file = abs / "scene.json";
     sc.desc.file = sc.file;
     saveScene(sc.desc, sc.file);
+}
+
+}  // namespace
+
+BenchScene writeBenchScene(const BenchSceneSpec& spec, const fs::path& dir) {
+    BenchScene sc = buildBenchScene(spec);
+    writeSceneFiles(sc, scalpCap(12, 48), nullptr, dir);
     return sc;
 }
 
@@ -213,26 +232,7 @@ BenchScene writeProceduralBenchScene(const BenchSceneSpec& spec, int index, cons
     sc.desc = ps.desc;
     sc.groom = ps.groom;
     sc.desc.upres.guideRatio = double(spec.guides) / spec.strands;
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw IoError(dir.string() + ": cannot create the bench scene folder: " + ec.message());
-    const fs::path abs = fs::absolute(dir);
-    writeObjMesh(abs / "scalp.obj", ps.scalp);
-    writeCurves(abs / "groom.hair", sc.groom, CurveFormat::CyHair);
-    for (size_t i = 0; i < sc.desc.colliders.size(); ++i) {
-        ColliderDesc& c = sc.desc.colliders[i];
-        if (c.shape != ColliderShape::Mesh) continue;
-        const fs::path mesh = abs / (c.name + ".obj");
-        writeObjMesh(mesh, ps.colliderMeshes.at(i));
-        c.mesh.path = mesh;
-    }
-    sc.desc.scalp.path = abs / "scalp.obj";
-    sc.desc.groom.path = abs / "groom.hair";
-    sc.desc.groom.format = "hair";
-    sc.desc.output = abs / "out.abc";
-    sc.file = abs / "scene.json";
-    sc.desc.file = sc.file;
-    saveScene(sc.desc, sc.file);
+    writeSceneFiles(sc, ps.scalp, &ps.colliderMeshes, dir);
     return sc;
 }
 
