@@ -10,6 +10,7 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 #include <utility>
@@ -115,6 +116,9 @@ TriMesh capOpenBorders(const TriMesh& mesh, int* loops) {
 
 namespace {
 
+/// Above this many voxels the level set is queried in the sparse tree only (no dense copy).
+constexpr int64_t kMaxDenseVoxels = int64_t(32) << 20;  // 128 MiB of floats
+
 class MeshLevelSetCollider : public Collider {
 public:
     MeshLevelSetCollider(openvdb::FloatGrid::Ptr grid, const Vec3d& origin, double voxel,
@@ -125,6 +129,7 @@ public:
         const double pad = mBackground;
         mSearch.min -= Vec3d(pad, pad, pad);
         mSearch.max += Vec3d(pad, pad, pad);
+        buildDenseCopy();
     }
 
     Box3d restBounds() const override { return mBounds; }
@@ -144,14 +149,29 @@ protected:
         const Vec3d p = (pw - mOrigin) / mVoxel;
         const double fx = std::floor(p.x), fy = std::floor(p.y), fz = std::floor(p.z);
         const double tx = p.x - fx, ty = p.y - fy, tz = p.z - fz;
-        const openvdb::Coord c0{int(fx), int(fy), int(fz)};
-        // An unregistered accessor: cheap to make per query and safe for concurrent reads.
-        openvdb::tree::ValueAccessor<const openvdb::FloatTree, false> acc(mGrid->constTree());
+        const int ix = int(fx), iy = int(fy), iz = int(fz);
+        // The sparse tree only where the dense copy does not reach (no copy, or round-off at
+        // its edge); an unregistered accessor is cheap to make and safe for concurrent reads.
+        std::optional<openvdb::tree::ValueAccessor<const openvdb::FloatTree, false>> acc;
+        auto at = [&](int i, int j, int k) {
+            if (const float* v = denseAt(i, j, k)) return double(*v);
+            if (!acc) acc.emplace(mGrid->constTree());
+            return double(acc->getValue(openvdb::Coord(i, j, k)));
+        };
         double v[2][2][2];
-        for (int i = 0; i < 2; ++i)
-            for (int j = 0; j < 2; ++j)
-                for (int k = 0; k < 2; ++k)
-                    v[i][j][k] = double(acc.getValue(c0.offsetBy(i, j, k)));
+        if (const float* d0 = denseCell(ix, iy, iz)) {
+            // The 8 corners of the cell from the dense copy: strides mStrideX, mStrideY, 1.
+            for (int i = 0; i < 2; ++i)
+                for (int j = 0; j < 2; ++j) {
+                    const float* row = d0 + i * mStrideX + j * mStrideY;
+                    v[i][j][0] = double(row[0]);
+                    v[i][j][1] = double(row[1]);
+                }
+        } else {
+            for (int i = 0; i < 2; ++i)
+                for (int j = 0; j < 2; ++j)
+                    for (int k = 0; k < 2; ++k) v[i][j][k] = at(ix + i, iy + j, iz + k);
+        }
         auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
         const double x00 = lerp(v[0][0][0], v[1][0][0], tx), x10 = lerp(v[0][1][0], v[1][1][0], tx);
         const double x01 = lerp(v[0][0][1], v[1][0][1], tx), x11 = lerp(v[0][1][1], v[1][1][1], tx);
@@ -168,13 +188,9 @@ protected:
             if (lengthSquared(g) < 1e-24) {
                 // Flat spot (a medial plane, or the background outside the band): fall back
                 // to central differences one voxel apart, then to the direction from the centre.
-                auto at = [&](int dx, int dy, int dz) {
-                    return double(acc.getValue(openvdb::Coord(int(std::lround(p.x)) + dx,
-                                                              int(std::lround(p.y)) + dy,
-                                                              int(std::lround(p.z)) + dz)));
-                };
-                g = Vec3d(at(1, 0, 0) - at(-1, 0, 0), at(0, 1, 0) - at(0, -1, 0),
-                          at(0, 0, 1) - at(0, 0, -1));
+                const int cx = int(std::lround(p.x)), cy = int(std::lround(p.y)), cz = int(std::lround(p.z));
+                g = Vec3d(at(cx + 1, cy, cz) - at(cx - 1, cy, cz), at(cx, cy + 1, cz) - at(cx, cy - 1, cz),
+                          at(cx, cy, cz + 1) - at(cx, cy, cz - 1));
             }
             *normal = normalizedOr(g, normalizedOr(pw - mBounds.center(), Vec3d(0, 1, 0)));
         }
@@ -182,12 +198,57 @@ protected:
     }
 
 private:
+    /// Copies the tree's values (active, inactive and background alike) over the search box
+    /// into a dense array, so that a query reads 8 floats instead of walking the tree: the
+    /// answers are the same, bit for bit. The box covers every cell a point inside mSearch can
+    /// touch, plus one voxel for the central differences. Skipped for grids over
+    /// kMaxDenseVoxels (those are queried in the tree).
+    void buildDenseCopy() {
+        const Vec3d lo = (mSearch.min - mOrigin) / mVoxel, hi = (mSearch.max - mOrigin) / mVoxel;
+        const double nx = std::floor(hi.x) - std::floor(lo.x) + 4, ny = std::floor(hi.y) - std::floor(lo.y) + 4,
+                     nz = std::floor(hi.z) - std::floor(lo.z) + 4;
+        if (!(nx * ny * nz <= double(kMaxDenseVoxels))) return;
+        mLo = openvdb::Coord(int(std::floor(lo.x)) - 1, int(std::floor(lo.y)) - 1, int(std::floor(lo.z)) - 1);
+        mSize[0] = int(nx);
+        mSize[1] = int(ny);
+        mSize[2] = int(nz);
+        mStrideY = mSize[2];
+        mStrideX = int64_t(mSize[1]) * mSize[2];
+        mDense.resize(size_t(mStrideX) * size_t(mSize[0]));
+        openvdb::tree::ValueAccessor<const openvdb::FloatTree, false> acc(mGrid->constTree());
+        size_t n = 0;
+        for (int i = 0; i < mSize[0]; ++i)
+            for (int j = 0; j < mSize[1]; ++j)
+                for (int k = 0; k < mSize[2]; ++k)
+                    mDense[n++] = acc.getValue(mLo.offsetBy(i, j, k));
+    }
+
+    /// The dense value at index (i, j, k), or null outside the copy.
+    const float* denseAt(int i, int j, int k) const {
+        const unsigned a = unsigned(i - mLo.x()), b = unsigned(j - mLo.y()), c = unsigned(k - mLo.z());
+        if (mDense.empty() || a >= unsigned(mSize[0]) || b >= unsigned(mSize[1]) || c >= unsigned(mSize[2]))
+            return nullptr;
+        return mDense.data() + a * mStrideX + b * mStrideY + c;
+    }
+    /// The corner (i, j, k) of a cell whose 8 corners all lie in the copy, or null.
+    const float* denseCell(int i, int j, int k) const {
+        const unsigned a = unsigned(i - mLo.x()), b = unsigned(j - mLo.y()), c = unsigned(k - mLo.z());
+        if (mDense.empty() || a >= unsigned(mSize[0] - 1) || b >= unsigned(mSize[1] - 1) ||
+            c >= unsigned(mSize[2] - 1))
+            return nullptr;
+        return mDense.data() + a * mStrideX + b * mStrideY + c;
+    }
+
     openvdb::FloatGrid::Ptr mGrid;
     Vec3d mOrigin;      // rest-frame position of index (0,0,0)
     double mVoxel;
     Box3d mBounds;      // mesh bounds, rest frame
     Box3d mSearch;      // bounds padded by the band
     double mBackground;
+    std::vector<float> mDense;  // [mSize[0] x mSize[1] x mSize[2]] values from index mLo; z fastest
+    openvdb::Coord mLo;
+    int mSize[3] = {0, 0, 0};
+    int64_t mStrideX = 0, mStrideY = 0;
 };
 
 }  // namespace

@@ -9,6 +9,10 @@
 // bound of the distance (at least the band width, or the distance to the grid's bounds),
 // which is all a collider needs there. OpenVDB stays inside mesh_level_set.cpp.
 //
+// Queries read a dense copy of the grid's values over the padded bounds (the same values bit
+// for bit, 8 floats per query instead of a tree walk) when that box holds at most 32 Mi voxels
+// (128 MiB; a head at 1/160 of its size takes about 20 MiB); larger grids are read in the tree.
+//
 // Open meshes: a scanned or modelled bust has borders (eye holes, the mouth, the cut at the
 // bottom of the neck). The voxeliser's exterior flood would leak through them and mark the
 // whole interior as outside, so every border loop is first closed by a fan about its centroid

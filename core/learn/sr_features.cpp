@@ -132,6 +132,29 @@ SrStaticFeatures srStaticFeatures(const Upres& up) {
         if (fill.empty()) break;
         for (size_t t : fill) known[t] = 1;  // sources from the next ring on
     }
+    // The HR texel holding each guide: the cell containing its root, nearest root wins.
+    f.guideTexel.assign(G.count(), -1);
+    {
+        std::vector<double> nearest(T, 1e300);
+        std::vector<int32_t> owner(T, -1);
+        for (size_t g = 0; g < G.count(); ++g) {
+            const Vec2f uv = G.uvs[g];
+            const int x = std::clamp(int(std::floor(uv.x * hr.width)), 0, hr.width - 1);
+            const int y = std::clamp(int(std::floor(uv.y * hr.height)), 0, hr.height - 1);
+            const size_t t = size_t(y) * size_t(hr.width) + size_t(x);
+            if (!mask[t]) continue;
+            const Vec2f c = hr.texelUV(x, y);
+            const double d = double(uv.x - c.x) * (uv.x - c.x) + double(uv.y - c.y) * (uv.y - c.y);
+            if (d < nearest[t]) {
+                nearest[t] = d;
+                owner[t] = int32_t(g);
+            }
+        }
+        for (size_t t = 0; t < T; ++t)
+            if (owner[t] >= 0) f.guideTexel[size_t(owner[t])] = int32_t(t);
+        f.guideStencil.resize(G.count());
+        for (size_t g = 0; g < G.count(); ++g) f.guideStencil[g] = sampler.stencil(G.uvs[g]);
+    }
     f.stat.assign(size_t(S) * T, 0.0f);
     for (size_t t = 0; t < T; ++t) {
         const Vec2f uv = hr.texelUV(t);
@@ -174,7 +197,67 @@ SrSample srSample(const SrStaticFeatures& f, const GeometryImage& lr) {
 
 SrSample srSample(const Upres& up, const SrStaticFeatures& f, const std::vector<Vec3f>& guidePositions,
                   const RigidTransform& head) {
-    return srSample(f, up.lrDeformation(guidePositions, head));
+    SrSample s = srSample(f, up.lrDeformation(guidePositions, head));
+    setGuideTexels(up, f, guidePositions, head, s);
+    return s;
+}
+
+namespace {
+
+/// Writes guide g's deformation [C] (from `deformation` [guides x C]) at its texel of `hr`
+/// [C x texels]; marks the texel in `mask` [texels] when non-null.
+void writeGuideTexels(const SrStaticFeatures& f, const std::vector<float>& deformation, int C, std::vector<float>& hr,
+                      std::vector<float>* mask) {
+    const size_t T = size_t(f.hrW) * size_t(f.hrH);
+    for (size_t g = 0; g < f.guideTexel.size(); ++g) {
+        const int32_t t = f.guideTexel[g];
+        if (t < 0) continue;
+        for (int c = 0; c < C; ++c) hr[size_t(c) * T + size_t(t)] = deformation[g * size_t(C) + size_t(c)];
+        if (mask) (*mask)[size_t(t)] = 1.0f;
+    }
+}
+
+/// GuideValues::AtRoot: solves the holding texel's value so that the stencil at the guide's root
+/// reproduces its deformation; texels holding less than 1/4 of the stencil keep the direct value.
+void writeGuideRoots(const SrStaticFeatures& f, const std::vector<float>& deformation, int C, std::vector<float>& hr) {
+    const size_t T = size_t(f.hrW) * size_t(f.hrH);
+    for (size_t g = 0; g < f.guideTexel.size(); ++g) {
+        const int32_t t = f.guideTexel[g];
+        if (t < 0) continue;
+        const Stencil& st = f.guideStencil[g];
+        double wt = 0;
+        for (int k = 0; k < st.count; ++k)
+            if (st.index[k] == t) wt += st.weight[k];
+        for (int c = 0; c < C; ++c) {
+            const double d = deformation[g * size_t(C) + size_t(c)];
+            if (wt < 0.25 - 1e-6) {
+                hr[size_t(c) * T + size_t(t)] = float(d);
+                continue;
+            }
+            double rest = 0;
+            for (int k = 0; k < st.count; ++k)
+                if (st.index[k] != t) rest += st.weight[k] * double(hr[size_t(c) * T + size_t(st.index[k])]);
+            hr[size_t(c) * T + size_t(t)] = float((d - rest) / wt);
+        }
+    }
+}
+
+}  // namespace
+
+void setGuideTexels(const Upres& up, const SrStaticFeatures& f, const std::vector<Vec3f>& guidePositions,
+                    const RigidTransform& head, SrSample& s) {
+    const BoundStrands& G = up.guides();
+    if (f.guideTexel.size() != G.count() || s.channels != int(3 * G.samples) || s.hrW() != f.hrW || s.hrH() != f.hrH)
+        throw ValueError("SR features: guide texels of " + std::to_string(f.guideTexel.size()) + " guides, " +
+                         std::to_string(f.hrW) + "x" + std::to_string(f.hrH) + " HR, for " +
+                         std::to_string(G.count()) + " guides of " + std::to_string(G.samples) + " samples and a " +
+                         std::to_string(s.hrW()) + "x" + std::to_string(s.hrH()) + " sample of " +
+                         std::to_string(s.channels) + " channels");
+    checkFramePositions(guidePositions, G.count(), G.samples, "SR features guide positions");
+    const size_t T = size_t(f.hrW) * size_t(f.hrH);
+    s.guideMask.assign(T, 0.0f);
+    s.guideValues.assign(size_t(s.channels) * T, 0.0f);
+    writeGuideTexels(f, encodeDeformation(G, guidePositions, head), s.channels, s.guideValues, &s.guideMask);
 }
 
 GeometryImage hrFieldImage(const Upres& up, std::vector<float> data) {
@@ -303,7 +386,7 @@ std::vector<float> resampleAlongStrand(const std::vector<float>& data, int from,
 
 }  // namespace
 
-SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int threads) {
+SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int threads, GuideValues guideValues) {
     if (!model) throw ModelError("SR stage: no model");
     // A model trained at one number of strand samples serves strands of another: its deformation
     // channels are resampled along the strand on the way in and out (the static channels do not
@@ -330,7 +413,7 @@ SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int th
     check(st->features);
     if (threads > 0) st->model->setThreads(threads);
     st->model->setBatchSize(1);
-    return [st, check](const GeometryImage& lr, const Upres& u) {
+    return SuperResolve([st, check, guideValues](const GeometryImage& lr, const Upres& u, const SrGuideFrame* guides) {
         std::lock_guard<std::mutex> lock(st->mutex);
         if (&u != st->up) {
             SrStaticFeatures f = srStaticFeatures(u);
@@ -338,9 +421,11 @@ SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int th
             st->features = std::move(f);
             st->up = &u;
         }
+        const bool exact = guideValues != GuideValues::Off && guides && guides->positions;
         const int dataSamples = int(lr.channels / 3);
-        if (dataSamples == st->modelSamples) {
+        if (dataSamples == st->modelSamples && (!exact || guideValues == GuideValues::Texel)) {
             SrSample s = srSample(st->features, lr);
+            if (exact) setGuideTexels(u, st->features, *guides->positions, guides->head, s);
             return hrFieldImage(u, st->model->predict(s));
         }
         GeometryImage lrModel = lr;
@@ -352,8 +437,17 @@ SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int th
         SrSample s = srSample(f, lrModel);
         std::vector<float> hr = st->model->predict(s);
         const size_t hrTexels = size_t(u.options().hr.width) * u.options().hr.height;
-        return hrFieldImage(u, resampleAlongStrand(hr, st->modelSamples, dataSamples, hrTexels));
-    };
+        hr = resampleAlongStrand(hr, st->modelSamples, dataSamples, hrTexels);
+        // The guides' exact values at the scene's own sample count (resampling them through the
+        // model's count and back would blur them).
+        if (exact) {
+            checkFramePositions(*guides->positions, u.guides().count(), u.guides().samples, "SR stage guide positions");
+            const std::vector<float> d = encodeDeformation(u.guides(), *guides->positions, guides->head);
+            if (guideValues == GuideValues::AtRoot) writeGuideRoots(st->features, d, lr.channels, hr);
+            else writeGuideTexels(st->features, d, lr.channels, hr, nullptr);
+        }
+        return hrFieldImage(u, std::move(hr));
+    });
 }
 
 }  // namespace hairsr

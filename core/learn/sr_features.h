@@ -16,9 +16,12 @@
 //        16     chart mask
 //        17     guide weight: the splatted is-guide flag (1 on texels held by guides only)
 //  - mask [H x W]  the texels some dense root samples (the loss mask).
-// Exact guide values at guide texels (the prototype's override) are not used: the pipeline's
-// SuperResolve stage receives only the LR image, not the guide positions, so a model relying on
-// them could not run there. Guide strands themselves are snapped exactly by Upres::fromField.
+//  - guideMask [H x W], guideValues [C x H x W]: the exact guide values (the prototype's
+//    override). The HR texel holding a guide is the one whose cell contains the guide's root UV
+//    (when several roots fall in one texel, the root nearest its centre); it takes that
+//    guide's simulated deformation (root frame), exactly as the LR image encodes guides. The
+//    network's output there is replaced (SrModel::predict), and training ignores those texels.
+//    Guide strands themselves are snapped exactly by Upres::fromField in any case.
 //
 // Target of training: the HR deformation field T [C x H x W] that best reproduces the fully
 // simulated dense strands when fromField samples it, i.e. the least-squares solution of
@@ -46,6 +49,21 @@ struct SrStaticFeatures {
     int channels = 0;                ///< C = 3 x samples
     std::vector<float> stat;         ///< [kSrStaticChannels x hrH x hrW]
     std::vector<float> support;      ///< [hrH x hrW] 1 where some dense root samples the texel
+    /// [guides] the HR texel holding guide g's root (row-major index), -1 when none does (root
+    /// outside the chart mask, or another guide's root nearer that texel's centre).
+    std::vector<int32_t> guideTexel;
+    /// [guides] the bilinear stencil by which Upres::fromField samples the HR field at guide g's
+    /// root (for GuideValues::AtRoot).
+    std::vector<Stencil> guideStencil;
+};
+
+/// How the SR stage uses the exact guide values (see setGuideTexels).
+enum class GuideValues {
+    Off,      ///< the network's field everywhere
+    Texel,    ///< the texel holding a guide takes the guide's deformation (the prototype's rule)
+    AtRoot,   ///< that texel takes the value that makes the field sampled at the guide's root
+              ///< (bilinearly, with the network's values at the other stencil texels) equal the
+              ///< guide's deformation: the same as Texel for a root at the texel centre
 };
 
 /// Builds the static channels of `up`. Throws ValueError when the HR grid is not 2x or 4x the LR
@@ -55,11 +73,18 @@ SrStaticFeatures srStaticFeatures(const Upres& up);
 /// The model-shape config of these features (channels, static channels, factor, LR grid).
 SrConfig srShapeConfig(const SrStaticFeatures& f);
 
-/// One inference sample from an LR deformation image (Upres::lrDeformation output).
+/// One inference sample from an LR deformation image (Upres::lrDeformation output), without
+/// guide values.
 SrSample srSample(const SrStaticFeatures& f, const GeometryImage& lr);
-/// The same from simulated guide positions [guides x samples] (world) and the head transform.
+/// The same from simulated guide positions [guides x samples] (world) and the head transform,
+/// with guideMask / guideValues set at the texels holding a guide.
 SrSample srSample(const Upres& up, const SrStaticFeatures& f, const std::vector<Vec3f>& guidePositions,
                   const RigidTransform& head);
+
+/// Sets `s.guideMask` [H x W] and `s.guideValues` [C x H x W] (C = s.channels, which must be
+/// 3 x up's samples) from the guide positions [guides x samples] (world). ValueError on sizes.
+void setGuideTexels(const Upres& up, const SrStaticFeatures& f, const std::vector<Vec3f>& guidePositions,
+                    const RigidTransform& head, SrSample& s);
 
 /// The HR image (deformation mode, HR grid and mask of `up`) holding `data` [C x H x W].
 GeometryImage hrFieldImage(const Upres& up, std::vector<float> data);
@@ -84,7 +109,10 @@ private:
 /// Upres::fromField. Static features are computed for the Upres passed to the first call (and
 /// again if another one is passed). Throws ModelError (naming every field that differs) when
 /// the model does not fit `up`'s grids, samples or static channels. `threads`: LibTorch threads
-/// (0 = unchanged).
-SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int threads = 0);
+/// (0 = unchanged). `guideValues`: how the exact guide values enter when the call passes the
+/// frame's guides (SrGuideFrame); Off = the network's output everywhere (for measuring what the
+/// override changes).
+SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int threads = 0,
+                         GuideValues guideValues = GuideValues::Texel);
 
 }  // namespace hairsr

@@ -71,7 +71,10 @@ std::vector<Vec3f> DenseFrames::make(int frame, const std::vector<Vec3f>& guides
     if (mMethod.isSr) {
         GeometryImage lr = up.lrDeformation(guides, head);
         auto ts = std::chrono::steady_clock::now();
-        GeometryImage hr = mSr(lr, up);
+        SrGuideFrame g;
+        g.positions = &guides;
+        g.head = head;
+        GeometryImage hr = mSr(lr, up, g);
         srMs = msSince(ts);
         dense = up.fromField(hr, guides, head);
     } else {

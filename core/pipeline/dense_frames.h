@@ -14,9 +14,38 @@
 
 namespace hairsr {
 
+/// The simulated guides of the frame being super-resolved: positions [guides x samples]
+/// (world, scene units) and the head transform of that frame.
+struct SrGuideFrame {
+    const std::vector<Vec3f>* positions = nullptr;
+    RigidTransform head;
+};
+
 /// The super-resolution step: an HR deformation field from an LR one (the network). The
-/// pipeline passes the Upres object so the function can read masks and guide layout.
-using SuperResolve = std::function<GeometryImage(const GeometryImage& lr, const Upres& upres)>;
+/// pipeline passes the Upres object so the function can read masks and guide layout, and the
+/// frame's guides so the HR texels holding a guide can take its exact values (DESIGN.md 3,
+/// "What the network sees"). Called with only the LR image (the two-argument form), the field
+/// is the network's alone.
+class SuperResolve {
+public:
+    /// `guides` is null when the caller has only the LR image.
+    using Function = std::function<GeometryImage(const GeometryImage& lr, const Upres& upres, const SrGuideFrame* guides)>;
+
+    SuperResolve() = default;
+    SuperResolve(Function f) : mFunction(std::move(f)) {}  // NOLINT: implicit on purpose
+
+    explicit operator bool() const { return bool(mFunction); }
+    /// lr: [3 x samples x lrH x lrW] deformation image; returns the HR one.
+    GeometryImage operator()(const GeometryImage& lr, const Upres& upres) const {
+        return mFunction(lr, upres, nullptr);
+    }
+    GeometryImage operator()(const GeometryImage& lr, const Upres& upres, const SrGuideFrame& guides) const {
+        return mFunction(lr, upres, &guides);
+    }
+
+private:
+    Function mFunction;
+};
 
 /// A method as the command line names it: every UpresMethod name, plus "sr" (the network).
 struct DenseMethod {

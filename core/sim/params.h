@@ -14,16 +14,32 @@
 
 namespace hairsr {
 
+/// Seconds: the step in which bend_stiffness, global_shape and hair_friction remove their
+/// fraction (1/96 s = 4 substeps at 24 fps, the defaults).
+constexpr double kShapeReferenceStep = 1.0 / 96.0;
+
 struct SimParams {
     // Time stepping: the speed/accuracy knob.
     int substeps = 4;                 ///< solver steps per frame [1, 1000]
-    int iterations = 2;               ///< shape-constraint iterations per substep [1, 100]
+    int iterations = 2;               ///< shape-constraint sweeps per substep (a substep longer
+                                      ///< than kShapeReferenceStep gets proportionally more)
+                                      ///< [1, 100]
+    int constraintIterations = 4;     ///< Newton iterations of the mass-weighted length
+                                      ///< projection before follow-the-leader; 0 = pure DFTL
+                                      ///< (the paper: cheaper, but it converges slowly as
+                                      ///< substeps grow) [0, 20]
     // DFTL.
     double damping = 0.9;             ///< s_damping: fraction of a particle's velocity relative
                                       ///< to its parent kept per frame (1 = undamped) [0, 1]
-    // Shape.
-    double bendStiffness = 0.5;       ///< local shape (bending) constraint weight [0, 1]
+    // Shape. Both are compliant constraints (XPBD): the value is the fraction of the deviation
+    // from the rest shape removed in one reference step of kShapeReferenceStep seconds, so the
+    // hair is equally stiff whatever the substeps (1 = rigid, 0 = off).
+    double bendStiffness = 0.5;       ///< local shape (bending) toward the rest shape in the
+                                      ///< parent frame [0, 1]
     double globalShape = 0.0;         ///< pull toward the rest shape in the root frame [0, 1]
+    double bendDamping = 0.5;         ///< damping ratio of the bend joints at their own
+                                      ///< stiffness (XPBD damping); keeps the stiff local modes
+                                      ///< from fluttering as the substeps grow [0, 10]
     // Forces.
     Vec3d gravity{0, -9.81, 0};       ///< m/s^2, world frame
     double drag = 0.5;                ///< air drag rate, 1/s [0, 1000]
@@ -37,7 +53,8 @@ struct SimParams {
                                       ///< collider is moved out [0, 1000]
     // Hair-hair interaction (Petrovic, Henne & Anderson 2005). Off unless a scene asks.
     bool hairHair = false;
-    double hairFriction = 0.05;       ///< blend toward the grid velocity per substep [0, 1]
+    double hairFriction = 0.05;       ///< fraction of the velocity difference to the grid
+                                      ///< removed per reference step [0, 1]
     double hairRepulsion = 0.0;       ///< repulsion along the density gradient, m/s [0, 100]
     double gridCell = 0.01;           ///< grid cell size, m (0, 10]
     int threads = 0;                  ///< worker threads; 0 = all cores [0, 1024]
@@ -53,9 +70,11 @@ struct SimParams {
     void visitFields(Visitor&& v) {
         v("substeps", substeps, "steps/frame", 1, 1000);
         v("iterations", iterations, "", 1, 100);
+        v("constraint_iterations", constraintIterations, "", 0, 20);
         v("damping", damping, "", 0, 1);
         v("bend_stiffness", bendStiffness, "", 0, 1);
         v("global_shape", globalShape, "", 0, 1);
+        v("bend_damping", bendDamping, "", 0, 10);
         v("gravity", gravity, "m/s^2", 0, 0);
         v("drag", drag, "1/s", 0, 1000);
         v("wind", wind, "m/s", 0, 0);

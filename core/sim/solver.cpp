@@ -72,6 +72,9 @@ struct Solver::Impl {
     std::vector<Vec3d> x, v, vOut;  // state: positions, internal velocities, reported velocities
     std::vector<Vec3d> p, corr;     // scratch: predicted positions, FTL corrections
     std::vector<Vec3d> contactN;    // contact normal per point
+    std::vector<double> contactPush;  // normal distance the contact push moved the point / dt
+    std::vector<Vec3d> shapeLambda;   // XPBD multipliers of the local shape constraints
+    std::vector<Vec3d> bendTarget;    // [points] bend constraint at the start of the substep
     std::vector<int32_t> contactWhich;  // collider index, -1 = no contact this substep
     std::vector<int64_t> strandContacts;
     std::vector<uint8_t> easing;    // 1 while a point that started inside a collider eases out
@@ -80,6 +83,7 @@ struct Solver::Impl {
     ColliderSet* colliders = nullptr;
     std::unique_ptr<tbb::task_arena> arena;
     HairGrid grid;
+    int shapeIterations = 1;        // shape sweeps per substep
     int64_t frame = 0, step = 0;
     double time = 0;
     SolverStats stats;
@@ -88,7 +92,11 @@ struct Solver::Impl {
     Vec3d gravity, wind;
     double turbulence = 0, margin = 0, maxSpeed = 1, teleportDist = 1, gridCell = 1;
     double hairRepulsion = 0;
-    double bendPerIter = 0, globalPerStep = 0;
+    std::vector<double> bendAlphaTilde;  // [points] XPBD compliance / dt^2 of each bend joint
+    bool bend = false;
+    double bendDamping = 0;         // 1/s: XPBD damping coefficient beta of the bend joints
+    double globalWeight = 0;        // per-substep weight of the global shape pull
+    double hairFrictionStep = 0;    // per-substep blend toward the grid velocity
 
     size_t strands() const { return offsets.size() - 1; }
 
@@ -103,7 +111,81 @@ struct Solver::Impl {
     }
 
     void substep(const RigidTransform& rootT, double dt, double ease, Progress* progress);
+    void projectChain(size_t strand, int iterations);
 };
+
+// Mass-weighted length projection of one strand (Goldenthal et al. 2007, "Efficient Simulation
+// of Inextensible Cloth", fast projection, on a chain): Newton steps on the segment constraints
+// C_k = |p_k - p_(k-1)| - L_k with unit inverse masses and a kinematic root. The system
+// J W J^T lambda = -C of a chain is tridiagonal and is solved exactly (Thomas algorithm), so
+// each step costs O(points). Unlike follow-the-leader, which moves only the child, the
+// correction is shared as the constraint forces would share it, so the velocity read back from
+// positions needs no DFTL correction and refining the substeps converges. Follow-the-leader
+// still runs after it and makes every length exact; a strand with a degenerate segment, or a
+// step that does not stay finite, is left to it unchanged.
+void Solver::Impl::projectChain(size_t strand, int iterations) {
+    const uint32_t a = offsets[strand], b = offsets[strand + 1];
+    const uint32_t n = b - a;
+    if (n < 2) return;
+    struct Scratch {
+        std::vector<Vec3d> dir, backup;
+        std::vector<double> c, cp, dp;
+    };
+    thread_local Scratch w;
+    w.dir.resize(n);
+    w.c.resize(n);
+    w.cp.resize(n);
+    w.dp.resize(n);
+    w.backup.assign(p.begin() + a, p.begin() + b);
+    for (int it = 0; it < iterations; ++it) {
+        double worst = 0;
+        for (uint32_t k = 1; k < n; ++k) {
+            const double L = restLen[a + k];
+            const Vec3d e = p[a + k] - p[a + k - 1];
+            const double l = length(e);
+            if (!(L > 0) || !(l > 1e-9 * L)) {
+                std::copy(w.backup.begin(), w.backup.end(), p.begin() + a);
+                return;
+            }
+            w.dir[k] = e / l;
+            w.c[k] = l - L;
+            worst = std::max(worst, std::fabs(w.c[k]) / L);
+        }
+        if (worst < 1e-13) break;
+        // Row k: (w_(k-1) + w_k) l_k - w_(k-1) (d_(k-1).d_k) l_(k-1) - w_k (d_k.d_(k+1)) l_(k+1)
+        // = -C_k, with w_0 = 0 (root) and w = 1 elsewhere.
+        double prevCp = 0, prevDp = 0;
+        for (uint32_t k = 1; k < n; ++k) {
+            const double diag = k == 1 ? 1.0 : 2.0;
+            const double sub = k == 1 ? 0.0 : -dot(w.dir[k - 1], w.dir[k]);
+            const double sup = k + 1 < n ? -dot(w.dir[k], w.dir[k + 1]) : 0.0;
+            const double m = diag - sub * prevCp;
+            if (!(m > 1e-12)) {
+                std::copy(w.backup.begin(), w.backup.end(), p.begin() + a);
+                return;
+            }
+            w.cp[k] = sup / m;
+            w.dp[k] = (-w.c[k] - sub * prevDp) / m;
+            prevCp = w.cp[k];
+            prevDp = w.dp[k];
+        }
+        for (uint32_t k = n - 1; k >= 1; --k) {
+            if (k + 1 < n) w.dp[k] -= w.cp[k] * w.dp[k + 1];
+            if (k == 1) break;
+        }
+        bool finite = true;
+        for (uint32_t k = 1; k < n; ++k) {
+            const Vec3d d = w.dir[k] * w.dp[k];
+            p[a + k] += d;
+            if (k > 1) p[a + k - 1] -= d;
+            finite = finite && std::isfinite(w.dp[k]);
+        }
+        if (!finite) {
+            std::copy(w.backup.begin(), w.backup.end(), p.begin() + a);
+            return;
+        }
+    }
+}
 
 Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresPerUnit,
                double fps, const RigidTransform& initialRoot)
@@ -143,6 +225,9 @@ Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresP
     m.p = m.x;
     m.corr.assign(n, Vec3d());
     m.contactN.assign(n, Vec3d());
+    m.contactPush.assign(n, 0.0);
+    m.shapeLambda.assign(n, Vec3d());
+    m.bendTarget.assign(n, Vec3d());
     m.contactWhich.assign(n, -1);
     m.strandContacts.assign(m.strands(), 0);
 
@@ -155,10 +240,29 @@ Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresP
     m.teleportDist = params.teleportSpeed * u * m.frameDt;
     m.gridCell = params.gridCell * u;
     m.hairRepulsion = params.hairRepulsion * u;
-    // Stiffnesses are given per substep (bend) and per frame (global); spread them so that
-    // more iterations or substeps do not make the hair stiffer than asked.
-    m.bendPerIter = 1 - std::pow(1 - params.bendStiffness, 1.0 / params.iterations);
-    m.globalPerStep = 1 - std::pow(1 - params.globalShape, 1.0 / params.substeps);
+    // Shape stiffnesses are fractions per reference step h; as XPBD compliances alpha =
+    // h^2 (1 - k) / k, the per-substep weight dt^2 / (dt^2 + alpha) equals k at dt = h and
+    // tends to dt^2 / alpha (a spring of fixed stiffness) as dt shrinks, so refining the
+    // substeps converges instead of stiffening the hair.
+    const double h = kShapeReferenceStep, dt = m.frameDt / params.substeps;
+    auto alphaOf = [h](double k) { return k >= 1 ? 0.0 : h * h * (1 - k) / k; };
+    if (params.bendStiffness > 0) {
+        const double at = alphaOf(params.bendStiffness) / (dt * dt);
+        m.bendAlphaTilde.assign(n, at);
+        m.bend = true;
+    }
+    // Damping of the bend constraint (XPBD, Macklin et al. 2016, eq. 26): coefficient beta =
+    // 2 zeta / sqrt(alpha), i.e. the damping ratio zeta at the joint's own stiffness.
+    if (m.bend && params.bendStiffness < 1 && params.bendDamping > 0)
+        m.bendDamping = 2 * params.bendDamping / std::sqrt(alphaOf(params.bendStiffness));
+    if (params.globalShape > 0)
+        m.globalWeight = dt * dt / (dt * dt + alphaOf(params.globalShape));
+    // A substep longer than the reference step is stiffer per step: it gets proportionally
+    // more sweeps (without them a stiff strand at one step per frame keeps a limit cycle).
+    m.shapeIterations = std::max(params.iterations,
+                                 int(std::ceil(params.iterations * dt / h - 1e-9)));
+    // A velocity blend is a rate: the fraction per reference step becomes one per substep.
+    m.hairFrictionStep = 1 - std::pow(1 - params.hairFriction, dt / h);
     m.arena = params.threads > 0 ? std::make_unique<tbb::task_arena>(params.threads)
                                  : std::make_unique<tbb::task_arena>();
 }
@@ -308,7 +412,7 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                 Vec3d gv, grad;
                 grid.sample(x[i], &rho, &gv, &grad);
                 if (rho > 1e-9) {
-                    vi += (gv - vi) * P.hairFriction;
+                    vi += (gv - vi) * hairFrictionStep;
                     if (hairRepulsion > 0) {
                         // Move down the density gradient at up to hairRepulsion; the relative
                         // density change per cell sets how fast.
@@ -331,26 +435,63 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     stats.predictMs += msSince(t0);
 
     // 3. Shape: global pull toward the carried rest pose, then local constraints in the parent
-    // segment's frame (the frame is carried from the root by parallel transport).
+    // segment's frame (the frame is carried from the root by parallel transport), both as
+    // compliant (XPBD) constraints on the child point; then the mass-weighted length projection.
     t0 = Clock::now();
-    if (globalPerStep > 0 || bendPerIter > 0) {
+    const int chainIters = P.constraintIterations;
+    if (globalWeight > 0 || bend || chainIters > 0) {
         forStrands([&](size_t s) {
             const uint32_t a = offsets[s], b = offsets[s + 1];
-            if (globalPerStep > 0)
+            if (globalWeight > 0)
                 for (uint32_t i = a + 1; i < b; ++i)
-                    p[i] += (rootT.apply(rest[i]) - p[i]) * globalPerStep;
-            if (bendPerIter <= 0) return;
-            for (int it = 0; it < P.iterations; ++it) {
-                Quatd frame = rootT.rotation;
-                for (uint32_t i = a + 1; i < b; ++i) {
-                    if (restLen[i] <= 0) { p[i] = p[i - 1]; continue; }
-                    const Vec3d want = frame.rotate(restSeg[i]);
-                    p[i] += (p[i - 1] + want - p[i]) * bendPerIter;
-                    const Vec3d cur = p[i] - p[i - 1];
-                    const double cl = length(cur);
-                    if (cl > 1e-300)
-                        frame = (rotationBetween(want / restLen[i], cur / cl) * frame).normalized();
+                    p[i] += (rootT.apply(rest[i]) - p[i]) * globalWeight;
+            if (bend) {
+                // Local shape: each segment toward its rest direction in the frame of its
+                // parent segment (carried from the root by parallel transport), a compliant
+                // constraint on the child and, with the opposite sign, its dynamic parent.
+                // Stiffness-proportional (XPBD) damping on the constraint's rate, measured
+                // against the start-of-substep shape, keeps the stiff local modes from
+                // fluttering without damping the swing of the strand.
+                if (bendDamping > 0) {
+                    Quatd frame = rootT.rotation;
+                    for (uint32_t i = a + 1; i < b; ++i) {
+                        shapeLambda[i] = Vec3d();
+                        const Vec3d want = frame.rotate(restSeg[i]);
+                        const Vec3d cur = x[i] - x[i - 1];
+                        bendTarget[i] = cur - want;  // C at the start of the substep
+                        const double cl = length(cur);
+                        if (restLen[i] > 0 && cl > 1e-300)
+                            frame = (rotationBetween(want / restLen[i], cur / cl) * frame).normalized();
+                    }
+                } else {
+                    for (uint32_t i = a + 1; i < b; ++i) shapeLambda[i] = Vec3d();
                 }
+                for (int it = 0; it < shapeIterations; ++it) {
+                    Quatd frame = rootT.rotation;
+                    for (uint32_t i = a + 1; i < b; ++i) {
+                        if (restLen[i] <= 0) continue;
+                        const double at = bendAlphaTilde[i];
+                        const double gamma = at * bendDamping * dt;  // alpha beta / dt (Macklin 2016)
+                        const Vec3d want = frame.rotate(restSeg[i]);
+                        const Vec3d c = p[i] - p[i - 1] - want;
+                        const double wp = i > a + 1 ? 1.0 : 0.0;
+                        Vec3d rhs = c * -1.0 - shapeLambda[i] * at;
+                        if (gamma > 0) rhs -= (c - bendTarget[i]) * gamma;
+                        const Vec3d dl = rhs / ((1 + gamma) * (1 + wp) + at);
+                        p[i] += dl;
+                        p[i - 1] -= dl * wp;
+                        shapeLambda[i] += dl;
+                        const Vec3d cur = p[i] - p[i - 1];
+                        const double cl = length(cur);
+                        if (cl > 1e-300)
+                            frame = (rotationBetween(want / restLen[i], cur / cl) * frame).normalized();
+                    }
+                    // Lengths after every sweep (block Gauss-Seidel), so that a stiff shape and
+                    // the length constraints settle together instead of trading corrections.
+                    if (chainIters > 0) projectChain(s, chainIters);
+                }
+            } else if (chainIters > 0) {
+                projectChain(s, chainIters);
             }
         });
     }
@@ -373,6 +514,7 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                 normalizedOr(x[i] - x[i - 1], normalizedOr(rootT.applyVector(restSeg[i]),
                                                            Vec3d(0, -1, 0))));
             Vec3d q = parent + dir * L;
+            const Vec3d qFree = q;
             contactWhich[i] = -1;
             if (collide) {
                 const bool eased = ease < 1 && !easing.empty() && easing[i];
@@ -403,7 +545,10 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                     const double c = std::min(1.0, hh + 1e-9);
                     q = parent + (ut * std::sqrt(std::max(0.0, 1 - c * c)) + n * c) * L;
                 }
-                if (contactWhich[i] >= 0) ++contacts;
+                if (contactWhich[i] >= 0) {
+                    ++contacts;
+                    contactPush[i] = std::max(0.0, dot(q - qFree, contactN[i])) / dt;
+                }
             }
             p[i] = q;
             corr[i] = q - before;
@@ -415,6 +560,7 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     // 5. Velocities.
     t0 = Clock::now();
     const double keep = std::pow(P.damping, 1.0 / P.substeps);
+    const bool dftl = P.constraintIterations == 0;
     const double mu = P.friction;
     forStrands([&](size_t s) {
         const uint32_t a = offsets[s], b = offsets[s + 1];
@@ -423,8 +569,9 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
         x[a] = p[a];
         for (uint32_t i = a + 1; i < b; ++i) {
             Vec3d vi = (p[i] - x[i]) / dt;
-            // Momentum-conserving DFTL correction: what FTL gave the child, the parent loses.
-            if (i + 1 < b) vi -= corr[i + 1] / dt;
+            // Pure DFTL: what FTL gave the child, the parent loses (with the mass-weighted
+            // projection first, FTL's correction is round-off or a collider's push).
+            if (dftl && i + 1 < b) vi -= corr[i + 1] / dt;
             if (contactWhich[i] >= 0) {
                 const Vec3d& n = contactN[i];
                 const Vec3d vc = colliders->surfaceVelocity(contactWhich[i], p[i], dt);
@@ -432,7 +579,9 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                 const double vn = dot(rel, n);
                 Vec3d vt = rel - n * vn;
                 const double vtl = length(vt);
-                const double jn = std::fabs(vn);
+                // Coulomb: the tangential speed lost is at most mu times the normal speed
+                // the push removed (approach speed), whatever the substep.
+                const double jn = contactPush[i] + std::max(0.0, -vn);
                 if (vtl > 1e-300) vt *= std::max(0.0, 1.0 - mu * jn / vtl);
                 // Normal component: move with the surface (no bounce, no launch).
                 vi = vc + vt;

@@ -117,6 +117,8 @@ std::string SrConfig::toJson() const {
     j["static_mean"] = staticMean;
     j["static_scale"] = staticScale;
     j["zero_init_last"] = zeroInitLast;
+    j["trained_steps"] = trainedSteps;
+    j["weights_step"] = weightsStep;
     return j.dump();
 }
 
@@ -149,6 +151,9 @@ SrConfig SrConfig::fromJson(const std::string& text, const std::string& where) {
         c.staticMean = j.at("static_mean").get<std::vector<float>>();
         c.staticScale = j.at("static_scale").get<std::vector<float>>();
         c.zeroInitLast = j.at("zero_init_last").get<bool>();
+        // Provenance, absent from files written before it existed.
+        c.trainedSteps = j.value("trained_steps", 0);
+        c.weightsStep = j.value("weights_step", 0);
     } catch (const nlohmann::json::exception& e) {
         throw FormatError(where + ": model config: " + e.what());
     }

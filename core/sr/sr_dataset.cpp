@@ -94,7 +94,10 @@ void writeLossCsv(const std::filesystem::path& file, const TrainReport& r) {
     {
         std::ofstream f(out.tempPath());
         if (!f) throw IoError(file.string() + ": cannot open for writing");
-        f << "step,train_loss,learning_rate,val_rms\n" << std::setprecision(9);
+        f << "step,train_loss,learning_rate,val_rms,kept\n" << std::setprecision(9);
+        auto kept = [&](int step) { return r.keptStep == step && !r.trainLoss.empty() ? "1" : ""; };
+        if (!r.valSteps.empty() && r.valSteps.front() == 0 && !r.valRms.empty())
+            f << "0,,," << r.valRms.front() << ',' << kept(0) << '\n';
         size_t v = 0;
         for (size_t i = 0; i < r.trainLoss.size(); ++i) {
             int step = int(i) + 1;
@@ -102,7 +105,7 @@ void writeLossCsv(const std::filesystem::path& file, const TrainReport& r) {
               << (i < r.learningRate.size() ? r.learningRate[i] : 0.0) << ',';
             while (v < r.valSteps.size() && r.valSteps[v] < step) ++v;
             if (v < r.valSteps.size() && r.valSteps[v] == step) f << r.valRms[v];
-            f << '\n';
+            f << ',' << kept(step) << '\n';
         }
         f.flush();
         if (!f) throw IoError(file.string() + ": write failed");

@@ -54,6 +54,11 @@ struct SrConfig {
     /// Initialise the last convolution to zero, so an untrained model outputs exactly the
     /// bilinearly upscaled input (the residual formulation starts at the baseline).
     bool zeroInitLast = true;
+    /// Provenance, written by trainSrModel (0 = unknown, e.g. an untrained model): the steps the
+    /// training ran, and the step whose weights the file holds (smaller when the trainer kept
+    /// the best-validated weights, TrainOptions::keepBest; 0 with an initial model = its
+    /// weights were kept unchanged).
+    int trainedSteps = 0, weightsStep = 0;
 
     /// Throws ValueError naming the field when the config is unusable.
     void validate() const;

@@ -80,6 +80,8 @@ nlohmann::json fingerprint(const SrConfig& c, const TrainOptions& o, size_t nTra
     j["factor"] = c.factor;
     j["channels"] = c.channels;
     j["static_channels"] = c.staticChannels;
+    j["keep_best"] = o.keepBest;
+    j["init"] = o.init.string();
     return j;
 }
 
@@ -87,7 +89,38 @@ struct State {
     int step = 0;
     std::mt19937_64 rng;
     TrainReport report;
+    /// Best validation so far (keepBest): step (-1 = none yet), RMS, and a copy of the weights.
+    int bestStep = -1;
+    double bestRms = 0;
+    std::vector<torch::Tensor> best;
 };
+
+std::vector<torch::Tensor> copyWeights(SrNet& net) {
+    std::vector<torch::Tensor> w;
+    for (const auto& p : net->parameters()) w.push_back(p.detach().clone());
+    return w;
+}
+
+void setWeights(SrNet& net, const std::vector<torch::Tensor>& w) {
+    torch::NoGradGuard ng;
+    std::vector<torch::Tensor> p = net->parameters();
+    if (p.size() != w.size()) throw ModelError("SR training: weight copy of another network");
+    for (size_t i = 0; i < p.size(); ++i) p[i].copy_(w[i]);
+}
+
+/// ModelError text for an initial model that does not fit `c`, "" when it fits.
+std::string initDifferences(const SrConfig& init, const SrConfig& c) {
+    std::string out = init.differences(c);
+    auto add = [&](const char* field, int a, int b) {
+        if (a == b) return;
+        if (!out.empty()) out += "; ";
+        out += std::string(field) + ": init model " + std::to_string(a) + ", config " + std::to_string(b);
+    };
+    add("features", init.features, c.features);
+    add("blocks", init.blocks, c.blocks);
+    add("tailConvs", init.tailConvs, c.tailConvs);
+    return out;
+}
 
 void saveCheckpoint(const std::filesystem::path& file, const SrModel& model,
                     torch::optim::Adam& opt, const State& st, const nlohmann::json& fp) {
@@ -103,12 +136,15 @@ void saveCheckpoint(const std::filesystem::path& file, const SrModel& model,
     j["val_steps"] = st.report.valSteps;
     j["val_rms"] = st.report.valRms;
     j["baseline_val_rms"] = st.report.baselineValRms;
+    j["best_step"] = st.bestStep;
+    j["best_rms"] = st.bestRms;
     std::string bytes = torchGuard(file.string() + ": writing the checkpoint", [&] {
         torch::serialize::OutputArchive root, net, optim;
         model.impl().net->save(net);
         opt.save(optim);
         root.write("net", net);
         root.write("optim", optim);
+        for (size_t i = 0; i < st.best.size(); ++i) root.write("best" + std::to_string(i), st.best[i]);
         return archiveBytes(root);
     });
     writeContainer(file, kCheckpointMagic, j.dump(), bytes);
@@ -149,6 +185,8 @@ void loadCheckpoint(const std::filesystem::path& file, SrModel& model, torch::op
         st.report.valSteps = j.at("val_steps").get<std::vector<int>>();
         st.report.valRms = j.at("val_rms").get<std::vector<double>>();
         st.report.baselineValRms = j.at("baseline_val_rms").get<double>();
+        st.bestStep = j.at("best_step").get<int>();
+        st.bestRms = j.at("best_rms").get<double>();
     } catch (const nlohmann::json::exception& e) {
         throw ModelError(fs + ": malformed checkpoint: " + e.what());
     } catch (const FormatError& e) {
@@ -165,6 +203,13 @@ void loadCheckpoint(const std::filesystem::path& file, SrModel& model, torch::op
         root.read("optim", optim);
         model.impl().net->load(net);
         opt.load(optim);
+        st.best.clear();
+        if (st.bestStep >= 0)
+            for (size_t i = 0; i < model.impl().net->parameters().size(); ++i) {
+                torch::Tensor t;
+                root.read("best" + std::to_string(i), t);
+                st.best.push_back(t);
+            }
         return 0;
     });
 }
@@ -212,6 +257,20 @@ TrainReport trainSrModel(const SrConfig& configIn, const SrDataset& train, const
         diff = config.differences(val->shapeConfig());
         if (!diff.empty()) throw ModelError("SR training: the validation set does not fit the config: " + diff);
     }
+    // Initial weights: the model must be the same network on the same data shapes; its
+    // normalisation is the one its weights expect.
+    std::unique_ptr<SrModel> init;
+    if (!o.init.empty()) {
+        init = std::make_unique<SrModel>(SrModel::load(o.init));
+        diff = initDifferences(init->config(), config);
+        if (!diff.empty())
+            throw ModelError("SR training: the initial model " + o.init.string() +
+                             " does not fit the config and data: " + diff);
+        config.mean = init->config().mean;
+        config.scale = init->config().scale;
+        config.staticMean = init->config().staticMean;
+        config.staticScale = init->config().staticScale;
+    }
     if (config.mean.empty() || config.staticMean.empty()) {
         SrConfig n = config;
         train.computeNormalisation(n);
@@ -247,6 +306,10 @@ TrainReport trainSrModel(const SrConfig& configIn, const SrDataset& train, const
         SrModel model = SrModel::create(config, o.seed);
         model.setBatchSize(o.batch);
         SrNet net = model.impl().net;
+        if (init) {
+            setWeights(net, copyWeights(init->impl().net));
+            init.reset();
+        }
         torch::optim::Adam opt(net->parameters(),
                                torch::optim::AdamOptions(o.learningRate).weight_decay(o.weightDecay));
         State st;
@@ -266,8 +329,14 @@ TrainReport trainSrModel(const SrConfig& configIn, const SrDataset& train, const
             SrError e = model.evaluate(*val, nullptr);
             st.report.valSteps.push_back(step);
             st.report.valRms.push_back(e.rms);
+            if (o.keepBest && (st.bestStep < 0 || e.rms < st.bestRms)) {
+                st.bestStep = step;
+                st.bestRms = e.rms;
+                st.best = copyWeights(net);
+            }
             if (o.onLog) o.onLog(step, st.report.trainLoss.empty() ? 0.0 : st.report.trainLoss.back(), e.rms);
         };
+        if (!o.init.empty() && st.report.valSteps.empty()) validate(0);
         for (; st.step < o.steps; ++st.step) {
             try {
                 checkCancelled(progress);
@@ -323,9 +392,21 @@ TrainReport trainSrModel(const SrConfig& configIn, const SrDataset& train, const
                 copy.step = done;
                 copy.rng = st.rng;
                 copy.report = st.report;
+                copy.bestStep = st.bestStep;
+                copy.bestRms = st.bestRms;
+                copy.best = st.best;
                 saveCheckpoint(ckpt, model, opt, copy, fp);
             }
         }
+        st.report.keptStep = st.step;
+        if (!st.report.valRms.empty()) st.report.keptValRms = st.report.valRms.back();
+        if (o.keepBest && st.bestStep >= 0 && st.bestStep != st.step) {
+            setWeights(net, st.best);
+            st.report.keptStep = st.bestStep;
+            st.report.keptValRms = st.bestRms;
+        }
+        model.impl().config.trainedSteps = st.step;
+        model.impl().config.weightsStep = st.report.keptStep;
         if (!modelOut.empty()) model.save(modelOut);
         st.report.steps = st.step;
         st.report.config = model.config();

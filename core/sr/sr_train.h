@@ -41,6 +41,17 @@ struct TrainOptions {
     /// Continue from checkpointDir/checkpoint.hsrc when it exists (options that change the
     /// result must match the checkpoint, else ModelError names them).
     bool resume = false;
+    /// Initial weights (fine-tuning): a model file whose architecture (features, blocks,
+    /// tailConvs) and data shapes (channels, staticChannels, factor, LR grid) equal the
+    /// config's, else ModelError naming every field that differs. Its normalisation replaces
+    /// the config's (the weights were trained with it). With a validation set, the initial
+    /// model is validated first (valSteps starts with step 0). Empty = fresh weights from seed.
+    std::filesystem::path init;
+    /// Write the weights of the validation with the lowest RMS (the earliest of equals; with
+    /// `init`, step 0 = the initial weights is a candidate) instead of the last ones. Without
+    /// validation the last weights are written. TrainReport::keptStep and the model config's
+    /// weightsStep say which were written.
+    bool keepBest = true;
     /// Called after each step (and each validation) with the newest figures; may be empty.
     std::function<void(int step, double trainLoss, double valRms)> onLog;
 
@@ -58,6 +69,10 @@ struct TrainReport {
     double baselineValRms = 0;      ///< bilinear-upsampling RMS on the validation set
     int startStep = 0;              ///< > 0 when resumed from a checkpoint
     int steps = 0;                  ///< steps done in all
+    /// Step whose weights were written (== steps unless keepBest chose an earlier validation;
+    /// 0 = the initial weights) and its validation RMS, data units (0 without validation).
+    int keptStep = 0;
+    double keptValRms = 0;
     double seconds = 0;             ///< wall time of this call
     SrConfig config;                ///< the config written into the model file
 };
@@ -71,8 +86,10 @@ TrainReport trainSrModel(const SrConfig& config, const SrDataset& train, const S
                          const TrainOptions& options, const std::filesystem::path& modelOut,
                          Progress* progress = nullptr);
 
-/// Writes the loss log as CSV: `step,train_loss,learning_rate,val_rms` (val_rms empty on
-/// steps without validation). Atomic; IoError on failure.
+/// Writes the loss log as CSV: `step,train_loss,learning_rate,val_rms,kept` (val_rms empty on
+/// steps without validation; kept = 1 on the step whose weights were written, TrainReport::
+/// keptStep, else empty). A validation of initial weights is a row of step 0 with empty train
+/// loss and learning rate. Atomic; IoError on failure.
 void writeLossCsv(const std::filesystem::path& file, const TrainReport& report);
 
 }  // namespace hairsr

@@ -5,6 +5,8 @@
 #include <atomic>
 #include <cmath>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -121,14 +123,15 @@ StrandPass projectStrand(Vec3f* pts, const float* rest, uint32_t n, const Signed
             double d = 0;
             bool known = false;  // d is the distance at the final p
             for (int k = 0; k < 8; ++k) {
-                // Most samples are outside: ask for the distance alone, and for the gradient
-                // (which a level set pays extra lookups for) only when the sample is inside.
-                // A SignedDistance returns the same distance with or without the normal.
-                d = (*sdf)(p, nullptr);
+                // Most samples are outside: ask for the distance alone. Once a sample was found
+                // inside, its next check asks for the gradient at once (a level set computes it
+                // from the same corner values), saving a query per push. A SignedDistance
+                // returns the same distance with or without the normal.
+                Vec3d nrm;
+                d = (*sdf)(p, k > 0 ? &nrm : nullptr);
                 known = true;
                 if (!(d < margin)) break;
-                Vec3d nrm;
-                d = (*sdf)(p, &nrm);
+                if (k == 0) d = (*sdf)(p, &nrm);
                 if (k == 0) ++out.pushed;
                 nrm = normalizedOr(nrm, Vec3d(0, 0, 1));
                 Vec3d q = p + nrm * (margin - d);
@@ -150,6 +153,45 @@ StrandPass projectStrand(Vec3f* pts, const float* rest, uint32_t n, const Signed
         parent = Vec3d(pts[i]);  // follow the stored (float) point so lengths hold as stored
     }
     return out;
+}
+
+/// Spreads the low 10 bits of v so that there are two zero bits between each.
+inline uint32_t spreadBits10(uint32_t v) {
+    v &= 0x3ffu;
+    v = (v | (v << 16)) & 0x030000ffu;
+    v = (v | (v << 8)) & 0x0300f00fu;
+    v = (v | (v << 4)) & 0x030c30c3u;
+    v = (v | (v << 2)) & 0x09249249u;
+    return v;
+}
+
+/// Strand indices sorted by the Morton code of their roots: strands next to each other in this
+/// order lie next to each other on the scalp, so their samples ask the signed distance about the
+/// same neighbourhood one after the other and find its voxels in the cache (at 100k strands a
+/// level set does not fit in the cache; in file order each query missed it). Each strand is
+/// processed independently, so the order changes no result.
+std::vector<uint32_t> spatialOrder(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets) {
+    const size_t n = offsets.size() - 1;
+    Box3d box;
+    for (size_t s = 0; s < n; ++s)
+        if (offsets[s + 1] > offsets[s]) box.extend(Vec3d(positions[offsets[s]]));
+    std::vector<std::pair<uint32_t, uint32_t>> keyed(n);
+    const Vec3d lo = box.empty() ? Vec3d() : box.min;
+    const Vec3d size = box.empty() ? Vec3d(1, 1, 1) : box.size();
+    const double extent = std::max({size.x, size.y, size.z, 1e-30});
+    for (size_t s = 0; s < n; ++s) {
+        uint32_t key = 0;
+        if (offsets[s + 1] > offsets[s]) {
+            const Vec3d q = (Vec3d(positions[offsets[s]]) - lo) * (1023.0 / extent);
+            auto cell = [](double x) { return uint32_t(std::clamp(x, 0.0, 1023.0)); };
+            key = spreadBits10(cell(q.x)) | (spreadBits10(cell(q.y)) << 1) | (spreadBits10(cell(q.z)) << 2);
+        }
+        keyed[s] = {key, uint32_t(s)};
+    }
+    std::sort(keyed.begin(), keyed.end());
+    std::vector<uint32_t> order(n);
+    for (size_t i = 0; i < n; ++i) order[i] = keyed[i].second;
+    return order;
 }
 
 }  // namespace
@@ -229,13 +271,17 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
     };
     auto lengthsHold = [&](double err) { return err <= options.lengthTolerance; };
 
+    // Only the signed-distance queries profit from a spatial order; lengths alone run in
+    // file order (contiguous memory).
+    const std::vector<uint32_t> order = query ? spatialOrder(positions, offsets) : std::vector<uint32_t>{};
     rep.converged = false;
     for (int it = 0; it < options.maxIterations; ++it) {
         checkCancelled(progress);
         StrandPass total = tbb::parallel_reduce(
             tbb::blocked_range<size_t>(0, n, 64), StrandPass{},
             [&](const tbb::blocked_range<size_t>& r, StrandPass acc) {
-                for (size_t s = r.begin(); s != r.end(); ++s) {
+                for (size_t k = r.begin(); k != r.end(); ++k) {
+                    const size_t s = order.empty() ? k : order[k];
                     StrandPass one = projectStrand(positions.data() + offsets[s],
                                                    rep.lengthsRun ? restLengths.data() + offsets[s] : nullptr,
                                                    offsets[s + 1] - offsets[s], query, options.margin);

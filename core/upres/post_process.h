@@ -73,8 +73,10 @@ size_t collisionProjection(std::vector<Vec3f>& positions, const std::vector<uint
 /// Length and collision projection interleaved per particle, repeated until both hold within
 /// tolerance or maxIterations; when they still do not, a last collision pass leaves every sample
 /// outside (lengths then hold only approximately; converged = false). A stage is skipped when
-/// disabled, `restLengths` is empty (lengths) or `sdf` is null/empty (collisions).
-/// Throws Cancelled through `progress`.
+/// disabled, `restLengths` is empty (lengths) or `sdf` is null/empty (collisions). With collisions,
+/// strands are visited in the spatial (Morton) order of their roots, so that neighbouring queries
+/// hit the same voxels in the cache; every strand is processed alone, so results do not depend
+/// on the order or on the thread count. Throws Cancelled through `progress`.
 PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
                               const std::vector<float>& restLengths, const SignedDistance* sdf,
                               const PostProcessOptions& options = {}, Progress* progress = nullptr);

@@ -2,7 +2,13 @@
 #include "plugin/cli/bake_job.h"
 
 #include <algorithm>
+#include <chrono>
 #include <optional>
+#include <utility>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "core/base/error.h"
 #include "core/pipeline/dense_frames.h"
@@ -18,7 +24,128 @@ namespace hairsr::cli {
 
 namespace fs = std::filesystem;
 
+FrameWriterThread::FrameWriterThread(Sink sink, size_t capacity)
+    : mSink(std::move(sink)), mCapacity(std::max<size_t>(1, capacity)) {
+    mThread = std::thread([this] { run(); });
+}
+
+FrameWriterThread::~FrameWriterThread() {
+    {
+        std::lock_guard<std::mutex> lock(mMutex);
+        mStop = true;
+        mQueue.clear();
+    }
+    mHasWork.notify_all();
+    mHasRoom.notify_all();
+    if (mThread.joinable()) mThread.join();
+}
+
+void FrameWriterThread::run() {
+    for (;;) {
+        Frame f;
+        {
+            std::unique_lock<std::mutex> lock(mMutex);
+            mHasWork.wait(lock, [&] { return mStop || mClosing || !mQueue.empty(); });
+            if (mStop || mError || mQueue.empty()) return;  // empty here: closing and drained
+            f = std::move(mQueue.front());
+            mQueue.pop_front();
+            mBusy = true;
+        }
+        mHasRoom.notify_all();
+        const auto t0 = std::chrono::steady_clock::now();
+        std::exception_ptr error;
+        try {
+            mSink(f);
+        } catch (...) {
+            error = std::current_exception();
+        }
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        {
+            std::lock_guard<std::mutex> lock(mMutex);
+            mBusy = false;
+            mSinkMs += ms;
+            if (error) {
+                mError = error;
+                mQueue.clear();
+            } else {
+                ++mWritten;
+            }
+        }
+        mHasRoom.notify_all();
+        if (error) return;
+    }
+}
+
+void FrameWriterThread::rethrowIfFailed() {
+    if (mError) std::rethrow_exception(mError);
+}
+
+void FrameWriterThread::push(Frame frame) {
+    const auto t0 = std::chrono::steady_clock::now();
+    {
+        std::unique_lock<std::mutex> lock(mMutex);
+        if (mClosing) throw ValueError("frame writer: push() after finish()");
+        mHasRoom.wait(lock, [&] { return mError || mQueue.size() < mCapacity; });
+        mWaitMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        rethrowIfFailed();
+        mQueue.push_back(std::move(frame));
+    }
+    mHasWork.notify_one();
+}
+
+void FrameWriterThread::finish() {
+    const auto t0 = std::chrono::steady_clock::now();
+    {
+        std::lock_guard<std::mutex> lock(mMutex);
+        mClosing = true;
+    }
+    mHasWork.notify_all();
+    if (!mJoined) {
+        if (mThread.joinable()) mThread.join();
+        mJoined = true;
+    }
+    std::lock_guard<std::mutex> lock(mMutex);
+    mWaitMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    rethrowIfFailed();
+}
+
+int FrameWriterThread::framesWritten() const {
+    std::lock_guard<std::mutex> lock(mMutex);
+    return mWritten;
+}
+
+double FrameWriterThread::sinkMs() const {
+    std::lock_guard<std::mutex> lock(mMutex);
+    return mSinkMs;
+}
+
+double FrameWriterThread::waitMs() const {
+    std::lock_guard<std::mutex> lock(mMutex);
+    return mWaitMs;
+}
+
+namespace {
+
+/// A frame's buffers (38.4 MB at 100k strands x 32 samples) are larger than the most glibc's
+/// adaptive mmap threshold grows to (32 MiB), so every one would be a fresh mmap that
+/// page-faults on each 4 KiB it touches and is unmapped when freed: measured at 100k strands
+/// that doubled the upres stage. Served from the heap instead, they are reused frame after
+/// frame. Memory stays bounded by the few frames alive at once.
+void keepFrameBuffersOnTheHeap() {
+#if defined(__GLIBC__)
+    static const bool once = [] {
+        mallopt(M_MMAP_THRESHOLD, 1 << 30);
+        mallopt(M_TRIM_THRESHOLD, 1 << 30);
+        return true;
+    }();
+    (void)once;
+#endif
+}
+
+}  // namespace
+
 BakeResult runBake(const BakeJob& job, const GlobalOptions& g, CliProgress& progress) {
+    keepFrameBuffersOnTheHeap();
     Stopwatch total;
     BakeResult r;
     // Set-up: the method decides which stages exist at all.
@@ -72,6 +199,12 @@ BakeResult runBake(const BakeJob& job, const GlobalOptions& g, CliProgress& prog
     opt.firstFrame = first;
     opt.description = "hairsr-bake (" + methodName + ") of " + fs::path(job.scene).filename().string();
     CurveCacheWriter writer(r.output, curveCounts(dense), dense.widths, opt);
+    // Frame N is written on its own thread while frame N+1 is computed; at most one frame
+    // waits, so memory stays bounded by about three frames. Declared after `writer`, so that
+    // on an error or a cancel the thread stops before the unfinished cache is removed.
+    FrameWriterThread frameWriter([&writer](const FrameWriterThread::Frame& f) {
+        writer.writeFrame(f.positions.data(), f.velocities.empty() ? nullptr : f.velocities.data());
+    });
     DenseFrameStats dstats;
     double guideMs = 0;
     int done = 0;
@@ -81,9 +214,8 @@ BakeResult runBake(const BakeJob& job, const GlobalOptions& g, CliProgress& prog
         SimRunStats st = runSimulation(
             desc, dense, &ctx->colliders, first, last,
             [&](int, const std::vector<Vec3f>& p, const std::vector<Vec3f>& v) {
-                Stopwatch sw;
-                writer.writeFrame(p.data(), v.data());
-                r.writeMs += sw.ms();
+                checkCancelled(&progress);
+                frameWriter.push({p, v});
                 progress.report("bake", ++done, r.frames);
             },
             nullptr);
@@ -96,9 +228,9 @@ BakeResult runBake(const BakeJob& job, const GlobalOptions& g, CliProgress& prog
             checkCancelled(&progress);
             std::vector<Vec3f> p = frames.make(f, guides, &dstats, &progress);
             if (!dstats.post.converged) ++r.postNotConverged;
-            Stopwatch sw;
-            writer.writeFrame(p.data(), nullptr);
-            r.writeMs += sw.ms();
+            r.postRounds += dstats.post.iterations;
+            r.samplesPushed += dstats.post.samplesPushed;
+            frameWriter.push({std::move(p), {}});
             progress.report("bake", ++done, r.frames);
         };
         if (!desc.guideCache.empty()) {
@@ -121,9 +253,11 @@ BakeResult runBake(const BakeJob& job, const GlobalOptions& g, CliProgress& prog
             guideMs = st.simMs;
         }
     }
+    frameWriter.finish();
     Stopwatch sw;
     writer.finish();
-    r.writeMs += sw.ms();
+    r.writeMs = frameWriter.sinkMs() + sw.ms();
+    r.writeWaitMs = frameWriter.waitMs() + sw.ms();
     if (r.postNotConverged)
         progress.warn(std::to_string(r.postNotConverged) +
                       " frame(s) where lengths and collisions could not both be met exactly; samples were left outside the colliders");
@@ -149,6 +283,11 @@ BakeResult runBake(const BakeJob& job, const GlobalOptions& g, CliProgress& prog
         t.add("post-process", dstats.postMs, "ms");
     }
     t.add("write", r.writeMs, "ms");
+    t.add("write wait", r.writeWaitMs, "ms");
+    if (!fullSim) {
+        t.add("post-process rounds", r.postRounds, "");
+        t.add("samples pushed out", double(r.samplesPushed), "");
+    }
     r.totalMs = total.ms();
     t.add("total", r.totalMs, "ms");
     t.add("per frame (all stages)", r.totalMs / std::max(1, r.frames), "ms");

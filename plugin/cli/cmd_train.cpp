@@ -29,15 +29,23 @@ namespace fs = std::filesystem;
 namespace {
 
 struct TrainArgs {
-    std::string data, val, scene, size = "default", output, from, lossCsv, checkpoint, schedule = "cosine", plot;
+    std::string data, val, scene, size = "default", output, from, init, lossCsv, checkpoint, schedule = "cosine", plot;
     std::vector<std::string> plotAlso;
     std::string compare = "default";
     double plotBaselineMm = 0;
     int steps = 0, batch = 8, patch = 0, motions = 8, valMotions = 2, frames = 24, validateEvery = 100;
     double learningRate = 1e-3;
     uint64_t seed = 1;
-    bool resume = false;
+    bool resume = false, fromScratch = false, keepLast = false, sizeGiven = false;
 };
+
+/// The initial-weights model of this run: --init, else with --scene the shipped default model
+/// unless --from-scratch; empty = fresh weights.
+fs::path initModel(const TrainArgs& a) {
+    if (!a.init.empty()) return a.init == "default" ? defaultModelPath() : fs::path(a.init);
+    if (!a.scene.empty() && !a.fromScratch) return defaultModelPath();
+    return {};
+}
 
 void applyTrainOptions(const TrainArgs& a, const GlobalOptions& g, TrainOptions& o, int defaultSteps) {
     o.steps = a.steps > 0 ? a.steps : defaultSteps;
@@ -49,6 +57,8 @@ void applyTrainOptions(const TrainArgs& a, const GlobalOptions& g, TrainOptions&
     o.threads = g.threads;
     o.validateEvery = a.validateEvery;
     o.resume = a.resume;
+    o.init = initModel(a);
+    o.keepBest = !a.keepLast;
     if (!a.checkpoint.empty()) o.checkpointDir = a.checkpoint;
     else if (a.resume) o.checkpointDir = a.output + ".ckpt";
 }
@@ -104,13 +114,15 @@ LossLog readLossCsv(const fs::path& file) {
         std::string cell;
         while (std::getline(ss, cell, ',')) f.push_back(cell);
         if (line.back() == ',') f.emplace_back();
-        if (f.size() != 4)
+        if (f.size() != 4 && f.size() != 5)  // 5: with the `kept` column
             throw FormatError("--plot-also " + file.string() + ": line " + std::to_string(lineNo) + " has " +
-                              std::to_string(f.size()) + " fields, expected 4");
+                              std::to_string(f.size()) + " fields, expected 4 or 5");
         try {
             const double step = std::stod(f[0]);
-            l.step.push_back(step);
-            l.train.push_back(std::stod(f[1]));
+            if (!f[1].empty()) {  // empty on the step-0 validation of initial weights
+                l.step.push_back(step);
+                l.train.push_back(std::stod(f[1]));
+            }
             if (!f[3].empty()) {
                 l.valStep.push_back(step);
                 l.valRms.push_back(std::stod(f[3]));
@@ -216,23 +228,33 @@ int finishTraining(const TrainArgs& a, CliProgress& progress, const TrainReport&
     std::string line = "wrote " + a.output + " (" + r.config.name + ", " + std::to_string(r.steps) + " steps in " +
                        std::to_string(int(r.seconds + 0.5)) + " s; loss log " + csv.string() + ")";
     if (!r.valRms.empty()) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf, "; validation RMS %.3f mm, bilinear %.3f mm (%.2fx)", r.valRms.back() * 1e3,
-                      r.baselineValRms * 1e3, r.baselineValRms > 0 ? r.valRms.back() / r.baselineValRms : 0.0);
+        char buf[256];
+        std::snprintf(buf, sizeof buf, "; weights of step %d: validation RMS %.3f mm, bilinear %.3f mm (%.2fx)",
+                      r.keptStep, r.keptValRms * 1e3, r.baselineValRms * 1e3,
+                      r.baselineValRms > 0 ? r.keptValRms / r.baselineValRms : 0.0);
         line += buf;
+        if (!r.valSteps.empty() && r.valSteps.front() == 0) {
+            std::snprintf(buf, sizeof buf, "; initial model %.3f mm", r.valRms.front() * 1e3);
+            line += buf;
+        }
+        if (r.keptStep != r.steps) {
+            std::snprintf(buf, sizeof buf, "; last step %.3f mm", r.valRms.back() * 1e3);
+            line += buf;
+        }
     }
     progress.info(line);
     return 0;
 }
 
-SrConfig architecture(const TrainArgs& a, CliProgress& progress) {
-    if (a.from.empty() || a.from == "scratch") return SrConfig::preset(a.size);
-    // core/sr's trainer starts from fresh weights; a given model lends its architecture.
-    const fs::path from = a.from == "default" ? defaultModelPath() : fs::path(a.from);
+/// The network to train: the initial model's (fine-tuning, unless --size names another, which
+/// the trainer then reports as a mismatch), --from's architecture, or the --size preset.
+SrConfig architecture(const TrainArgs& a) {
+    fs::path from;
+    const fs::path init = initModel(a);
+    if (!init.empty() && !a.sizeGiven) from = init;
+    else if (!a.from.empty() && a.from != "scratch") from = a.from == "default" ? defaultModelPath() : fs::path(a.from);
+    if (from.empty()) return SrConfig::preset(a.size);
     SrConfig c = SrModel::load(from).config();
-    progress.warn("--from " + from.string() + ": core/sr's trainer has no initial-weights option yet; trained from "
-                  "fresh weights with that model's architecture (" + std::to_string(c.features) + " features, " +
-                  std::to_string(c.blocks) + " blocks)");
     SrConfig arch = SrConfig::preset("default");
     arch.features = c.features;
     arch.blocks = c.blocks;
@@ -246,9 +268,10 @@ int runTrainData(const TrainArgs& a, const GlobalOptions& g) {
     SrDataset train = SrDataset::load(a.data);
     SrDataset val;
     if (!a.val.empty()) val = SrDataset::load(a.val);
-    SrConfig c = architecture(a, progress);
-    c.name = a.size + " preset, trained on " + fs::path(a.data).filename().string() + " (" +
-             std::to_string(train.size()) + " samples)";
+    SrConfig c = architecture(a);
+    const fs::path init = initModel(a);
+    c.name = (init.empty() ? a.size + " preset, trained" : "fine-tuned from " + init.filename().string()) + " on " +
+             fs::path(a.data).filename().string() + " (" + std::to_string(train.size()) + " samples)";
     TrainOptions o;
     applyTrainOptions(a, g, o, 2000);
     TrainReport r = trainSrModel(c, train, val.empty() ? nullptr : &val, o, a.output, &progress);
@@ -325,12 +348,22 @@ int runTrainScene(const TrainArgs& a, const GlobalOptions& g) {
     collect(DataSplit::Train, a.motions, train);
     if (a.valMotions > 0) collect(DataSplit::Val, a.valMotions, val);
     progress.stageDone("paired simulations", sw.ms() / 1000);
-    SrConfig c = architecture(a, progress);
-    c.name = "trained on " + fs::path(a.scene).filename().string() + "'s groom (" + std::to_string(a.motions) +
+    SrConfig c = architecture(a);
+    const fs::path init = initModel(a);
+    c.name = (init.empty() ? std::string("trained") : "fine-tuned from " + init.filename().string()) + " on " +
+             fs::path(a.scene).filename().string() + "'s groom (" + std::to_string(a.motions) +
              " procedural motions x " + std::to_string(a.frames) + " frames)";
     TrainOptions o;
     applyTrainOptions(a, g, o, 400);
-    TrainReport r = trainSrModel(c, train, val.empty() ? nullptr : &val, o, a.output, &progress);
+    TrainReport r;
+    try {
+        r = trainSrModel(c, train, val.empty() ? nullptr : &val, o, a.output, &progress);
+    } catch (const ModelError& e) {
+        if (a.init.empty() && !o.init.empty())
+            throw ModelError(std::string(e.what()) + " (--scene fine-tunes the shipped default model; pass "
+                                                     "--from-scratch to train fresh weights, or --init MODEL)");
+        throw;
+    }
     const int rc = finishTraining(a, progress, r);
     if (!valScenes.empty()) reportHeldOut(a, g, *ctx, valScenes, valFrames, progress);
     progress.finish(true, a.output);
@@ -361,9 +394,17 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
     data->excludes(scene);
     cmd->add_option("-o,--output", a->output, "model file to write (.hsrm); required unless only redrawing loss "
                                               "logs (--plot with --plot-also, no --data/--scene)");
-    cmd->add_option("--size", a->size, "small, default or large")->check(CLI::IsMember({"small", "default", "large"}));
-    cmd->add_option("--from", a->from, "take the architecture of this model ('default' = the shipped one, "
-                                       "'scratch' = --size)");
+    auto* size = cmd->add_option("--size", a->size, "small, default or large (default: the --init model's, else "
+                                                 "default)")->check(CLI::IsMember({"small", "default", "large"}));
+    cmd->add_option("--from", a->from, "take the architecture (not the weights) of this model ('default' = the "
+                                       "shipped one, 'scratch' = --size)");
+    auto* init = cmd->add_option("--init", a->init, "start from this model's weights and normalisation (fine-tuning; "
+                                                    "'default' = the shipped model); its architecture and data "
+                                                    "shapes must fit");
+    auto* scratch = cmd->add_flag("--from-scratch", a->fromScratch, "--scene: train fresh weights instead of "
+                                                                     "fine-tuning the shipped default model");
+    scratch->excludes(init);
+    cmd->add_flag("--keep-last", a->keepLast, "write the last weights, not those of the best validation");
     cmd->add_option("--steps", a->steps, "optimiser steps (default 2000; 400 with --scene)")->check(CLI::Range(1, 10000000));
     cmd->add_option("--batch", a->batch, "samples per step")->check(CLI::Range(1, 4096));
     cmd->add_option("--patch", a->patch, "HR patch edge in texels (0 = whole images)")->check(CLI::Range(0, 8192));
@@ -386,7 +427,8 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--compare", a->compare, "--scene: also evaluate this model on the held-out motions "
                                              "('default' = the shipped one, 'none' = skip)");
     addCommonOptions(*cmd, g);
-    cmd->callback([a, &g] {
+    cmd->callback([a, &g, size] {
+        a->sizeGiven = size->count() > 0;
         if (!a->plotAlso.empty() && a->plot.empty()) throw CLI::ValidationError("--plot-also", "needs --plot");
         for (const std::string& f : a->plotAlso)
             if (!fs::is_regular_file(f)) throw CLI::ValidationError("--plot-also", f + ": no such loss log");

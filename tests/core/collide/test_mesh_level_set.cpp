@@ -192,3 +192,56 @@ TEST(MeshLevelSet, CancelThrows) {
     p.requestCancel();
     EXPECT_THROW(makeMeshCollider(test::icosphere({0, 0, 0}, 1, 2), 0.02, &p), Cancelled);
 }
+
+namespace {
+// Exact signed distance of the axis-aligned box centred at c with half-extents h.
+double boxSdf3(const Vec3d& p, const Vec3d& c, const Vec3d& h) {
+    Vec3d q(std::fabs(p.x - c.x) - h.x, std::fabs(p.y - c.y) - h.y, std::fabs(p.z - c.z) - h.z);
+    Vec3d o(std::max(q.x, 0.0), std::max(q.y, 0.0), std::max(q.z, 0.0));
+    return length(o) + std::min(std::max({q.x, q.y, q.z}), 0.0);
+}
+}  // namespace
+
+TEST(MeshLevelSet, LongFlatBoxKeepsItsAxesAndEdges) {
+    // A box of unequal sides off the origin: a level set whose axes were mixed up (in the tree
+    // or in a dense copy of it) would answer for a turned box. Points are taken over the whole
+    // queried region, out to where answers become lower bounds, so the edges of the region
+    // where values are read are crossed too.
+    const Vec3d c(0.3, -0.2, 0.1), h(0.8, 0.4, 0.2);
+    const double voxel = 0.04;
+    auto col = makeMeshCollider(test::boxMesh(c - h, c + h), voxel);
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    int near = 0, far = 0;
+    for (int k = 0; k < 20000; ++k) {
+        const Vec3d p = c + Vec3d(u(rng) * (h.x + 0.4), u(rng) * (h.y + 0.4), u(rng) * (h.z + 0.4));
+        const double want = boxSdf3(p, c, h);
+        Vec3d n;
+        const double d = col->signedDistance(p, &n);
+        ASSERT_TRUE(std::isfinite(d));
+        ASSERT_NEAR(length(n), 1.0, 1e-9);
+        if (want < 3.0 * voxel) {  // inside or within the exterior band (3 voxels)
+            ASSERT_NEAR(d, want, voxel) << p.x << " " << p.y << " " << p.z;
+            if (want < -0.1) {
+                // Deep inside: the gradient points to the nearest face.
+                const Vec3d q = p - c;
+                const Vec3d gap(h.x - std::fabs(q.x), h.y - std::fabs(q.y), h.z - std::fabs(q.z));
+                Vec3d face;
+                if (gap.x < gap.y && gap.x < gap.z) face = Vec3d(q.x > 0 ? 1 : -1, 0, 0);
+                else if (gap.y < gap.z) face = Vec3d(0, q.y > 0 ? 1 : -1, 0);
+                else face = Vec3d(0, 0, q.z > 0 ? 1 : -1);
+                const double second = std::min({gap.x + gap.y + gap.z - std::max({gap.x, gap.y, gap.z}) -
+                                                std::min({gap.x, gap.y, gap.z})});
+                if (second - std::min({gap.x, gap.y, gap.z}) > 2 * voxel) EXPECT_GT(dot(n, face), 0.9);
+            }
+            ++near;
+        } else {
+            // Beyond the band: positive and a lower bound of the distance.
+            ASSERT_GT(d, 0);
+            ASSERT_LE(d, want + 1e-6);
+            ++far;
+        }
+    }
+    EXPECT_GT(near, 5000);
+    EXPECT_GT(far, 1000);
+}

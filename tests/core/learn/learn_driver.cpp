@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Development driver of core/learn: `dataset` / `train` (the same code as `hairsr dataset` /
 // `hairsr train`, usable while the hairsr binary does not link) and
-// `eval` (the table of docs/model.md).
+// `eval SCENES DENSE MODEL...` (the table of docs/model.md; a model given as noguide:FILE runs
+// without the exact guide values at guide texels, atroot:FILE with GuideValues::AtRoot).
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -25,10 +26,17 @@ static int runEval(int scenes, int dense, const std::vector<std::string>& models
             PreparedScene p = prepareProceduralScene(sampleSceneSpec(DataSplit::Bench, r, i, 1, o));
             PairedFrames f = simulatePaired(p.scene.desc, p.groom, &p.colliders);
             std::vector<EvalMethod> m;
-            for (const std::string& file : models) {
+            for (std::string file : models) {
+                // "noguide:FILE": the same model without the exact guide values at guide texels;
+                // "atroot:FILE": with them solved to be exact at the guide roots.
+                GuideValues gv = GuideValues::Texel;
+                std::string tag;
+                if (file.rfind("noguide:", 0) == 0) gv = GuideValues::Off, tag = " (no guide values)", file = file.substr(8);
+                else if (file.rfind("atroot:", 0) == 0) gv = GuideValues::AtRoot, tag = " (guide values at roots)", file = file.substr(7);
                 auto model = std::make_shared<SrModel>(SrModel::load(file));
                 model->setThreads(1);
-                m.push_back({"sr " + std::filesystem::path(file).stem().string(), "sr", makeSrStage(model, *p.groom.upres, 1)});
+                m.push_back({"sr " + std::filesystem::path(file).stem().string() + tag, "sr",
+                             makeSrStage(model, *p.groom.upres, 1, gv)});
             }
             for (const char* n : {"field", "paper", "interp", "interp-ftl"}) m.push_back({n, n, {}});
             if (acc.empty()) acc = makeAccumulators(p.groom, m.size());

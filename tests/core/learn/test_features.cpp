@@ -102,7 +102,9 @@ TEST(SrFeatures, TargetFieldReproducesTheDenseSimulation) {
     // The HR representation (with the length projection) halves the bilinear baseline's error;
     // what remains is per-strand variation a root-sampled field cannot hold.
     EXPECT_LT(et.mean, 0.6 * ef.mean);
-    EXPECT_LT(et.meanPercent, 1.5);
+    // Measured 1.98% (4.95 mm) with the substep-converging solver (1.19% before it: the old
+    // solver's over-stiff shape kept neighbouring strands more alike).
+    EXPECT_LT(et.meanPercent, 2.5);
 }
 
 TEST(SrFeatures, RigidMotionGivesAZeroTarget) {
@@ -183,4 +185,127 @@ TEST(SrFeatures, DatasetRoundTripAndModelMismatch) {
     wrong.lrWidth = wrong.lrHeight = 8;
     EXPECT_THROW(makeSrStage(std::make_shared<SrModel>(SrModel::create(wrong, 1)), up), ModelError);
     EXPECT_THROW(makeSrStage(nullptr, up), ModelError);
+}
+
+TEST(SrFeatures, GuideTexelsTakeTheExactGuideValues) {
+    const Fixture& x = fixture();
+    const Upres& up = *x.scene.groom.upres;
+    const BoundStrands& G = up.guides();
+    SrStaticFeatures f = srStaticFeatures(up);
+    ASSERT_EQ(f.guideTexel.size(), G.count());
+    const GridSpec hr = up.options().hr;
+    const size_t T = hr.texels();
+    std::vector<int> owners(T, 0);
+    size_t held = 0;
+    for (size_t g = 0; g < G.count(); ++g) {
+        const int32_t t = f.guideTexel[g];
+        if (t < 0) continue;
+        ++held;
+        ++owners[size_t(t)];
+        EXPECT_EQ(int(G.uvs[g].x * hr.width), t % hr.width) << "guide " << g;
+        EXPECT_EQ(int(G.uvs[g].y * hr.height), t / hr.width) << "guide " << g;
+        EXPECT_TRUE(up.hrMask()[size_t(t)]);
+    }
+    EXPECT_GT(held, G.count() / 2);
+    for (int n : owners) EXPECT_LE(n, 1);
+
+    // The pipeline's stage: with the frame's guides, their texels hold the exact deformation,
+    // every other texel is the network's (here an untrained one: bilinear).
+    SrConfig c = SrConfig::preset("small");
+    SrConfig shape = srShapeConfig(f);
+    c.channels = shape.channels;
+    c.staticChannels = shape.staticChannels;
+    c.lrWidth = shape.lrWidth;
+    c.lrHeight = shape.lrHeight;
+    auto model = std::make_shared<SrModel>(SrModel::create(c, 3));
+    const int frame = 6;
+    const std::vector<Vec3f>& guides = x.frames.guides[frame];
+    SrGuideFrame gf;
+    gf.positions = &guides;
+    gf.head = x.frames.heads[frame];
+    GeometryImage lr = up.lrDeformation(guides, gf.head);
+    const std::vector<float> exact = encodeDeformation(G, guides, gf.head);
+    const int C = lr.channels;
+    auto checkStage = [&](const SuperResolve& sr, const char* what) {
+        GeometryImage plain = sr(lr, up), withGuides = sr(lr, up, gf);
+        ASSERT_EQ(plain.data.size(), withGuides.data.size());
+        std::vector<uint8_t> isGuide(T, 0);
+        double changed = 0;
+        for (size_t g = 0; g < G.count(); ++g) {
+            const int32_t t = f.guideTexel[g];
+            if (t < 0) continue;
+            isGuide[size_t(t)] = 1;
+            for (int ch = 0; ch < C; ++ch) {
+                ASSERT_EQ(withGuides.data[size_t(ch) * T + size_t(t)], exact[g * size_t(C) + size_t(ch)]) << what;
+                changed = std::max(changed, double(std::abs(plain.data[size_t(ch) * T + size_t(t)] -
+                                                             exact[g * size_t(C) + size_t(ch)])));
+            }
+        }
+        EXPECT_GT(changed, 1e-4) << what << ": the frame moves the guides off the bilinear field";
+        for (size_t t = 0; t < T; ++t)
+            if (!isGuide[t])
+                for (int ch = 0; ch < C; ++ch)
+                    ASSERT_EQ(withGuides.data[size_t(ch) * T + t], plain.data[size_t(ch) * T + t]) << what;
+    };
+    checkStage(makeSrStage(model, up, 1), "same samples");
+    SrConfig fewer = c;
+    fewer.channels = 3 * 4;  // resampled along the strand: guide values still exact
+    checkStage(makeSrStage(std::make_shared<SrModel>(SrModel::create(fewer, 1)), up, 1), "resampled");
+    // exactGuides = false: the network's field everywhere.
+    SuperResolve off = makeSrStage(model, up, 1, GuideValues::Off);
+    EXPECT_EQ(off(lr, up, gf).data, off(lr, up).data);
+    // AtRoot: the field sampled at a guide's root is the guide's deformation (guides whose
+    // stencil holds no other guide's texel; those are solved one after the other).
+    GeometryImage atRoot = makeSrStage(model, up, 1, GuideValues::AtRoot)(lr, up, gf);
+    std::vector<int> holder(T, -1);
+    for (size_t g = 0; g < G.count(); ++g)
+        if (f.guideTexel[g] >= 0) holder[size_t(f.guideTexel[g])] = int(g);
+    size_t checked = 0;
+    for (size_t g = 0; g < G.count(); ++g) {
+        const int32_t t = f.guideTexel[g];
+        if (t < 0) continue;
+        const Stencil& st = f.guideStencil[g];
+        bool alone = true;
+        for (int k = 0; k < st.count; ++k) alone = alone && (st.index[k] == t || holder[size_t(st.index[k])] < 0);
+        if (!alone) continue;
+        ++checked;
+        for (int ch = 0; ch < C; ch += 7) {
+            double v = 0;
+            for (int k = 0; k < st.count; ++k) v += st.weight[k] * atRoot.data[size_t(ch) * T + size_t(st.index[k])];
+            EXPECT_NEAR(v, exact[g * size_t(C) + size_t(ch)], 1e-5) << "guide " << g;
+        }
+    }
+    EXPECT_GT(checked, held / 2);
+
+    // Data samples carry the same guide values (training ignores those texels).
+    SrSample s = srSample(up, f, guides, gf.head);
+    ASSERT_EQ(s.guideMask.size(), T);
+    for (size_t g = 0; g < G.count(); ++g)
+        if (f.guideTexel[g] >= 0) {
+            EXPECT_EQ(s.guideMask[size_t(f.guideTexel[g])], 1.0f);
+            EXPECT_EQ(s.guideValues[size_t(f.guideTexel[g])], exact[g * size_t(C)]);
+        }
+}
+
+TEST(SrFeatures, DenseFramesPassTheFramesGuidesToTheSrStage) {
+    const Fixture& x = fixture();
+    const Upres& up = *x.scene.groom.upres;
+    const int frame = 4;
+    const std::vector<Vec3f>& guides = x.frames.guides[frame];
+    int calls = 0;
+    SuperResolve spy(SuperResolve::Function([&](const GeometryImage& lr, const Upres& u, const SrGuideFrame* g) {
+        ++calls;
+        EXPECT_EQ(&u, &up);
+        EXPECT_TRUE(g && g->positions);
+        if (g && g->positions) {
+            EXPECT_EQ(*g->positions, guides);
+            const RigidTransform h = x.scene.scene.desc.headMotion.at(frame);
+            EXPECT_EQ(g->head.apply(Vec3d(1, 2, 3)).x, h.apply(Vec3d(1, 2, 3)).x);
+        }
+        return hrFieldImage(u, upsampleBilinear(lr.data, lr.channels, lr.height, lr.width, 2));
+    }));
+    DenseFrames frames(x.scene.scene.desc, x.scene.groom, nullptr, DenseMethod::parse("sr"), spy);
+    std::vector<Vec3f> dense = frames.make(frame, guides);
+    EXPECT_EQ(calls, 1);
+    EXPECT_EQ(dense.size(), up.dense().rest.size());
 }

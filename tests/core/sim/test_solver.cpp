@@ -28,7 +28,8 @@ TEST(Solver, InextensibleAfterEveryFrame) {
     StrandSet g = straightGroom(25, 24, 0.3, {1, -0.3, 0});
     Solver sim(g, p, 1.0, 24);
     ColliderSet cs;
-    cs.add(std::make_unique<SphereCollider>(Vec3d(0.05, -0.15, 0.05), 0.1));
+    // The ball cuts through the groom's rest pose: contacts from the first frame.
+    cs.add(std::make_unique<SphereCollider>(Vec3d(0.15, -0.12, 0.02), 0.1));
     sim.setColliders(&cs);
     for (int f = 1; f <= 40; ++f) {
         sim.stepFrame(spin(0.15 * f, {0.01 * f, 0, 0}), {spin(0.15 * f, {0.01 * f, 0, 0})});

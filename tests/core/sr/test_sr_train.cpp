@@ -2,6 +2,7 @@
 // SR training: learns beyond bilinear, masked loss, determinism, checkpoints and resume.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -62,7 +63,12 @@ TEST(SrTrain, BeatsBilinearOnHeldOutDataWithinSeconds) {
     SrModel m = SrModel::load(model, train.shapeConfig());
     EXPECT_EQ(m.config().mean.size(), 6u);
     SrError e = m.evaluate(val);
-    EXPECT_NEAR(e.rms, r.valRms.back(), 1e-6 * r.baselineValRms + 1e-9);
+    // keepBest (the default): the file holds the best-validated weights.
+    const double best = *std::min_element(r.valRms.begin(), r.valRms.end());
+    EXPECT_EQ(r.keptValRms, best);
+    EXPECT_NEAR(e.rms, best, 1e-6 * r.baselineValRms + 1e-9);
+    EXPECT_EQ(m.config().trainedSteps, 150);
+    EXPECT_EQ(m.config().weightsStep, r.keptStep);
     EXPECT_NEAR(e.baselineRms, r.baselineValRms, 1e-9);
     std::filesystem::remove(model);
 }
@@ -182,14 +188,14 @@ TEST(SrTrain, SchedulesAndLossLog) {
     std::string line;
     int lines = 0;
     std::getline(in, line);
-    EXPECT_EQ(line, "step,train_loss,learning_rate,val_rms");
+    EXPECT_EQ(line, "step,train_loss,learning_rate,val_rms,kept");
     std::string last;
     while (std::getline(in, line)) {
         ++lines;
         last = line;
     }
     EXPECT_EQ(lines, 10);
-    EXPECT_EQ(last.substr(last.size() - 4), ",0.5");
+    EXPECT_EQ(last.substr(last.size() - 6), ",0.5,1");  // keptStep = 10: the last
     std::filesystem::remove(csv);
 }
 
@@ -217,4 +223,114 @@ TEST(SrTrain, BadOptionsAndDataAreClearErrors) {
     EXPECT_THROW(trainSrModel(tinyConfig(), train, &other, o, {}), ModelError);
     o.learningRate = 1e30;  // diverges: a ValueError naming the step, never NaN weights
     EXPECT_THROW(trainSrModel(tinyConfig(), train, nullptr, o, {}), ValueError);
+}
+
+namespace {
+
+/// A briefly trained tiny model on the synthetic problem, as a file (shared by the tests below).
+const std::string& trainedTiny() {
+    static const std::string file = [] {
+        SrDataset train = syntheticSet(0, 8);
+        TrainOptions o = quickOptions(60);
+        const std::string f = tempPath("init_base.hsrm");
+        trainSrModel(tinyConfig(), train, nullptr, o, f);
+        return f;
+    }();
+    return file;
+}
+
+}  // namespace
+
+TEST(SrTrain, FineTuningStartsAtTheInitialModel) {
+    SrDataset train = syntheticSet(200, 8), val = syntheticSet(100, 4);
+    SrModel base = SrModel::load(trainedTiny());
+    const double baseRms = base.evaluate(val).rms;
+    TrainOptions o = quickOptions(20);
+    o.validateEvery = 10;
+    o.init = trainedTiny();
+    TrainReport tuned = trainSrModel(tinyConfig(), train, &val, o, tempPath("tuned.hsrm"));
+    ASSERT_EQ(tuned.valSteps, (std::vector<int>{0, 10, 20}));
+    // The first validation is the loaded model's: the weights and normalisation were taken over.
+    EXPECT_NEAR(tuned.valRms[0], baseRms, 1e-6 * baseRms);
+    EXPECT_LT(tuned.valRms[0], 0.9 * tuned.baselineValRms);  // it is a trained model, not bilinear
+    EXPECT_EQ(tuned.config.mean, base.config().mean);
+    EXPECT_EQ(tuned.config.staticScale, base.config().staticScale);
+    // From scratch the same run starts at the bilinear baseline with a larger training loss.
+    o.init.clear();
+    TrainReport fresh = trainSrModel(tinyConfig(), train, &val, o, {});
+    EXPECT_EQ(fresh.valSteps.front(), 10);
+    EXPECT_LT(tuned.trainLoss.front(), 0.5 * fresh.trainLoss.front());
+    // The loss log has the step-0 row.
+    writeLossCsv(tempPath("tuned.csv"), tuned);
+    std::ifstream in(tempPath("tuned.csv"));
+    std::string header, first;
+    std::getline(in, header);
+    std::getline(in, first);
+    EXPECT_EQ(first.rfind("0,,,", 0), 0u) << first;
+    std::filesystem::remove(tempPath("tuned.hsrm"));
+    std::filesystem::remove(tempPath("tuned.csv"));
+}
+
+TEST(SrTrain, AnInitialModelOfAnotherShapeIsAClearError) {
+    SrDataset train = syntheticSet(0, 2);
+    TrainOptions o = quickOptions(2);
+    o.init = trainedTiny();
+    SrConfig wider = tinyConfig();
+    wider.features = 12;
+    try {
+        trainSrModel(wider, train, nullptr, o, {});
+        FAIL() << "no ModelError";
+    } catch (const ModelError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("features: init model 8, config 12"), std::string::npos) << m;
+        EXPECT_NE(m.find("init_base.hsrm"), std::string::npos) << m;
+    }
+    SrDataset x4 = syntheticSet(0, 2, 8, 8, 4);  // the init model is x2
+    try {
+        trainSrModel(tinyConfig(4), x4, nullptr, o, {});
+        FAIL() << "no ModelError";
+    } catch (const ModelError& e) {
+        EXPECT_NE(std::string(e.what()).find("factor"), std::string::npos) << e.what();
+    }
+    o.init = tempPath("no_such_model.hsrm");
+    EXPECT_THROW(trainSrModel(tinyConfig(), train, nullptr, o, {}), IoError);
+}
+
+TEST(SrTrain, KeepBestWritesTheBestValidatedWeights) {
+    // Fine-tuning with a far too large constant learning rate on other data only makes the
+    // validation worse: keepBest writes the initial weights back, keepLast the damaged ones.
+    SrDataset train = syntheticSet(300, 2), val = syntheticSet(100, 4);
+    TrainOptions o = quickOptions(12);
+    o.learningRate = 0.05;
+    o.schedule = "constant";
+    o.warmupSteps = 0;
+    o.validateEvery = 4;
+    o.init = trainedTiny();
+    TrainReport best = trainSrModel(tinyConfig(), train, &val, o, tempPath("best.hsrm"));
+    ASSERT_EQ(best.valSteps, (std::vector<int>{0, 4, 8, 12}));
+    ASSERT_GT(best.valRms.back(), best.valRms.front());  // the setup does what it says
+    const size_t arg = size_t(std::min_element(best.valRms.begin(), best.valRms.end()) - best.valRms.begin());
+    EXPECT_EQ(best.keptStep, best.valSteps[arg]);
+    EXPECT_EQ(best.keptValRms, best.valRms[arg]);
+    SrModel kept = SrModel::load(tempPath("best.hsrm"));
+    EXPECT_NEAR(kept.evaluate(val).rms, best.keptValRms, 1e-6 * best.keptValRms);
+    EXPECT_EQ(kept.config().weightsStep, best.keptStep);
+    EXPECT_EQ(kept.config().trainedSteps, 12);
+    if (best.keptStep == 0) EXPECT_EQ(kept.parameters(), SrModel::load(trainedTiny()).parameters());
+
+    o.keepBest = false;
+    TrainReport last = trainSrModel(tinyConfig(), train, &val, o, tempPath("last.hsrm"));
+    EXPECT_EQ(last.valRms, best.valRms);  // keepBest does not change the training itself
+    EXPECT_EQ(last.keptStep, 12);
+    SrModel l = SrModel::load(tempPath("last.hsrm"));
+    EXPECT_NEAR(l.evaluate(val).rms, best.valRms.back(), 1e-6 * best.valRms.back());
+    EXPECT_NE(l.parameters(), kept.parameters());
+    writeLossCsv(tempPath("best.csv"), best);
+    std::ifstream in(tempPath("best.csv"));
+    std::string line;
+    int keptRows = 0;
+    while (std::getline(in, line))
+        if (line.size() > 2 && line.substr(line.size() - 2) == ",1") ++keptRows;
+    EXPECT_EQ(keptRows, 1);
+    for (const char* n : {"best.hsrm", "last.hsrm", "best.csv"}) std::filesystem::remove(tempPath(n));
 }

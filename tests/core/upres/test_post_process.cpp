@@ -166,3 +166,51 @@ TEST(PostProcess, BadInputAndCancel) {
     EXPECT_THROW(postProcess(p.positions, p.offsets, p.rest, nullptr, {}, &progress), Cancelled);
     EXPECT_EQ(uniformOffsets(3, 4), (std::vector<uint32_t>{0, 4, 8, 12}));
 }
+
+TEST(PostProcess, StrandOrderChangesNoResult) {
+    // Strands are processed in a spatial order of their roots; each strand's result must be the
+    // one it gets alone, wherever it sits in the arrays. Strands of several lengths, some empty
+    // or a single point, reversed in the second run.
+    testgeo::SphereSdf head{{0, 0, 0}, 1.0};
+    Polylines p;
+    std::mt19937_64 rng(5);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (int s = 0; s < 400; ++s) {
+        const int samples = s % 37 == 0 ? 0 : (s % 23 == 0 ? 1 : 4 + s % 9);
+        Vec3d n = normalizedOr(Vec3d(U(rng), U(rng), U(rng)), Vec3d(0, 0, 1));
+        Vec3d dive = normalizedOr(Vec3d(U(rng), U(rng), U(rng)) * 0.7 - n, -n);
+        for (int j = 0; j < samples; ++j) {
+            p.positions.push_back(Vec3f(n * 1.001 + dive * (0.05 * j)));
+            p.rest.push_back(j ? 0.05f : 0.0f);
+        }
+        p.offsets.push_back(uint32_t(p.positions.size()));
+    }
+    Polylines r;  // the same strands, last first
+    const size_t n = p.offsets.size() - 1;
+    for (size_t k = 0; k < n; ++k) {
+        const size_t s = n - 1 - k;
+        for (uint32_t i = p.offsets[s]; i < p.offsets[s + 1]; ++i) {
+            r.positions.push_back(p.positions[i]);
+            r.rest.push_back(p.rest[i]);
+        }
+        r.offsets.push_back(uint32_t(r.positions.size()));
+    }
+    SignedDistance sdf = head;
+    PostProcessOptions opt;
+    opt.margin = 0.01;
+    opt.maxIterations = 1;  // one round: every strand is visited exactly once per run
+    const PostProcessReport a = postProcess(p.positions, p.offsets, p.rest, &sdf, opt);
+    const PostProcessReport b = postProcess(r.positions, r.offsets, r.rest, &sdf, opt);
+    EXPECT_GT(a.samplesPushed, 100u);
+    EXPECT_EQ(a.samplesPushed, b.samplesPushed);
+    EXPECT_EQ(a.minSignedDistance, b.minSignedDistance);
+    EXPECT_EQ(a.maxLengthError, b.maxLengthError);
+    for (size_t k = 0; k < n; ++k) {
+        const size_t s = n - 1 - k;
+        ASSERT_EQ(p.offsets[s + 1] - p.offsets[s], r.offsets[k + 1] - r.offsets[k]);
+        for (uint32_t i = 0; i < p.offsets[s + 1] - p.offsets[s]; ++i) {
+            const Vec3f x = p.positions[p.offsets[s] + i], y = r.positions[r.offsets[k] + i];
+            ASSERT_TRUE(x.x == y.x && x.y == y.y && x.z == y.z) << "strand " << s << " sample " << i;
+        }
+    }
+}
