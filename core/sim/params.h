@@ -73,8 +73,8 @@ struct SimParams {
         v("constraint_iterations", constraintIterations, "", 0, 20);
         v("damping", damping, "", 0, 1);
         v("bend_stiffness", bendStiffness, "", 0, 1);
-        v("global_shape", globalShape, "", 0, 1);
         v("bend_damping", bendDamping, "", 0, 10);
+        v("global_shape", globalShape, "", 0, 1);
         v("gravity", gravity, "m/s^2", 0, 0);
         v("drag", drag, "1/s", 0, 1000);
         v("wind", wind, "m/s", 0, 0);

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The hair simulator: dynamic follow-the-leader (Mueller, Kim & Chentanez 2012, "Fast
-// Simulation of Inextensible Hair and Fur") with local and global shape constraints,
+// Simulation of Inextensible Hair and Fur"), preceded by a mass-weighted length projection
+// (the fast projection of Goldenthal et al. 2007, "Efficient Simulation of Inextensible Cloth",
+// on a chain), with compliant local and global shape constraints (XPBD, Macklin, Mueller &
+// Chentanez 2016, "XPBD: Position-Based Simulation of Compliant Constrained Dynamics"),
 // gravity, air drag, wind and turbulence, kinematic roots that follow the scalp's rigid
 // motion, collisions with a ColliderSet (friction, contacts that never launch hair), and an
 // optional hair-hair interaction through a velocity/density grid (Petrovic, Henne & Anderson
@@ -15,20 +18,28 @@
 //  1. root to its interpolated transform (translation linearly, rotation by slerp);
 //  2. v += dt g; implicit drag toward wind + turbulence; hair-hair friction and repulsion;
 //     speed clamp; p = x + dt v;
-//  3. global shape pull toward the rest pose carried by the root transform; `iterations`
-//     sweeps of local shape constraints toward the rest shape in the parent segment's frame;
+//  3. global shape pull toward the rest pose carried by the root transform, then
+//     `iterations` sweeps (more when dt exceeds kShapeReferenceStep) of local shape
+//     constraints toward the rest shape in the parent segment's frame, each sweep followed by
+//     the mass-weighted length projection of the whole chain (Newton steps on the segment
+//     constraints, a tridiagonal solve per step). Both shape terms are compliant (XPBD)
+//     constraints whose stiffness is defined per unit of time, and the local one carries
+//     stiffness-proportional damping, so refining the substeps converges (first order: the
+//     head-shake example moves 2.4%, 1.3%, 0.7% of strand length for 4->8, 8->16, 16->32);
 //  4. follow-the-leader root to tip, every segment exactly at rest length, with collision
 //     response inside the sweep (a point inside is moved onto the
 //     cap of the length sphere about the parent that lies outside the collider's tangent
 //     plane), so lengths and non-penetration hold together; during the first
 //     params.easeInFrames frames the push is scaled down so a groom that starts inside a
 //     collider is eased out, and contacts never gain normal speed from the push;
-//  5. v = (p - x)/dt - d(child)/dt, with d(child) the child's FTL correction: the momentum
-//     FTL gave the child is taken from the parent, which keeps the scheme from gaining energy
-//     (Mueller's s_damping < 1 on this term gains energy, more so as dt shrinks). Damping acts
-//     instead on each particle's velocity relative to its parent, which keeps the fraction
-//     params.damping per frame, whatever the substeps. Contacts move with the collider
-//     surface in the normal direction and lose tangential speed by Coulomb friction.
+//  5. v = (p - x)/dt. With constraint_iterations = 0 (pure DFTL, the paper's scheme) the
+//     length projection of step 3 is skipped and v -= d(child)/dt, d(child) the child's FTL
+//     correction (Mueller's s_damping < 1 on this term gains energy, more so as dt shrinks);
+//     that scheme leaves an along-strand velocity error of about (samples x g x dt) and
+//     converges slowly. Damping acts on each particle's velocity relative to its parent,
+//     which keeps the fraction params.damping per frame, whatever the substeps. Contacts move
+//     with the collider surface in the normal direction and lose tangential speed by Coulomb
+//     friction, bounded by mu times the normal speed the push removed.
 // The reported velocities are the true ones, (x_new - x_old)/dt of the last substep, so a
 // strand at rest reports exactly zero.
 #pragma once

@@ -30,7 +30,7 @@ struct BenchOptions {
     /// and its cheaper settings).
     std::vector<std::string> methods{"sim", "interp", "interp-ftl", "follow", "paper", "paper-tri",
                                      "delaunay", "field", "sr"};
-    std::vector<int> substepCandidates{1, 2, 4, 8, 16};  ///< ground-truth search, increasing
+    std::vector<int> substepCandidates{2, 4, 8, 16, 32};  ///< ground-truth search, increasing
     double convergence = 0.01;       ///< fraction of strand length
     /// SR models as (variant, file); empty = "default" (the shipped model) plus models/small
     /// and models/large when present.

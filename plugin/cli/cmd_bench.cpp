@@ -64,12 +64,12 @@ void prepareOptions(BenchArgs& a, const GlobalOptions& g, const std::string& com
     BenchOptions& o = a.opt;
     if (a.quick) {
         // A reduced set that runs in CI time: one scene, 4k strands, 8 frames, the baselines,
-        // field and sr, substeps up to 4 in the ground-truth search.
+        // field and sr, substeps 4 to 16 (and 32) in the ground-truth search.
         o.sizes = {4000};
         if (!framesGiven) o.frames = 8;
         o.scenes = 1;
         o.methods = {"sim", "interp", "interp-ftl", "follow", "paper", "field", "sr"};
-        o.substepCandidates = {1, 2, 4};
+        o.substepCandidates = {4, 8, 16};
     }
     if (!a.sizes.empty()) o.sizes = parseList<uint32_t>(a.sizes, "--sizes");
     if (!a.methods.empty()) o.methods = parseList<std::string>(a.methods, "--methods");
@@ -126,7 +126,7 @@ void registerBench(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--methods", a->methods,
                     "comma-separated: sim, interp, interp-ftl, follow, paper, paper-tri, delaunay, field, sr (default all)");
     cmd->add_option("--models", a->models, "SR models as VARIANT=FILE,... (default: the shipped default, models/small, models/large)");
-    cmd->add_option("--substeps", a->substeps, "ground-truth substep candidates, increasing (default 1,2,4,8,16)");
+    cmd->add_option("--substeps", a->substeps, "ground-truth substep candidates, increasing (default 2,4,8,16,32)");
     cmd->add_option("--json", a->json, "write the records as JSON");
     cmd->add_option("--markdown", a->markdown, "write the Markdown table to a file too");
     cmd->add_option("--plot", a->plot, "write the speed/accuracy plot (PNG)");

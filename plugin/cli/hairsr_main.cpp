@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
     registerDataset(app, g);
     registerTrain(app, g);
     registerBench(app, g);
+    registerCompare(app, g);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -19,27 +19,30 @@ RigidTransform spin(double angle, const Vec3d& t = {}) {
 }  // namespace
 
 TEST(Solver, InextensibleAfterEveryFrame) {
-    SimParams p;
-    p.turbulence = 3;
-    p.wind = {2, 0, 1};
-    p.hairHair = true;
-    p.hairRepulsion = 0.2;
-    p.globalShape = 0.1;
-    StrandSet g = straightGroom(25, 24, 0.3, {1, -0.3, 0});
-    Solver sim(g, p, 1.0, 24);
-    ColliderSet cs;
-    // The ball cuts through the groom's rest pose: contacts from the first frame.
-    cs.add(std::make_unique<SphereCollider>(Vec3d(0.15, -0.12, 0.02), 0.1));
-    sim.setColliders(&cs);
-    for (int f = 1; f <= 40; ++f) {
-        sim.stepFrame(spin(0.15 * f, {0.01 * f, 0, 0}), {spin(0.15 * f, {0.01 * f, 0, 0})});
-        ASSERT_LE(maxLengthError(sim), 1e-5) << "frame " << f;
-        ASSERT_TRUE(allFinite(sim));
+    for (int projection : {4, 0}) {  // the default, and pure DFTL
+        SimParams p;
+        p.constraintIterations = projection;
+        p.turbulence = 3;
+        p.wind = {2, 0, 1};
+        p.hairHair = true;
+        p.hairRepulsion = 0.2;
+        p.globalShape = 0.1;
+        StrandSet g = straightGroom(25, 24, 0.3, {1, -0.3, 0});
+        Solver sim(g, p, 1.0, 24);
+        ColliderSet cs;
+        // The ball cuts through the groom's rest pose: contacts from the first frame.
+        cs.add(std::make_unique<SphereCollider>(Vec3d(0.15, -0.12, 0.02), 0.1));
+        sim.setColliders(&cs);
+        for (int f = 1; f <= 40; ++f) {
+            sim.stepFrame(spin(0.15 * f, {0.01 * f, 0, 0}), {spin(0.15 * f, {0.01 * f, 0, 0})});
+            ASSERT_LE(maxLengthError(sim), 1e-5) << "frame " << f << " projection " << projection;
+            ASSERT_TRUE(allFinite(sim));
+        }
+        EXPECT_EQ(sim.stats().frames, 40);
+        EXPECT_EQ(sim.stats().steps, 40 * p.substeps);
+        EXPECT_GT(sim.stats().contacts, 0);
+        EXPECT_GT(sim.stats().totalMs, 0);
     }
-    EXPECT_EQ(sim.stats().frames, 40);
-    EXPECT_EQ(sim.stats().steps, 40 * p.substeps);
-    EXPECT_GT(sim.stats().contacts, 0);
-    EXPECT_GT(sim.stats().totalMs, 0);
 }
 
 TEST(Solver, RootsFollowTheirTransformExactly) {

@@ -218,3 +218,22 @@ TEST_F(CliTest, BakeFramesOutsideRangeIsAnError) {
     EXPECT_NE(r.err.find("outside"), std::string::npos) << r.err;
     EXPECT_EQ(abcFiles(), 0u);
 }
+
+TEST_F(CliTest, CompareMeasuresTheDistanceBetweenCaches) {
+    // The groom at 8 samples, then a copy of it converted again at 8 samples: identical; a
+    // cache of another topology is a clear error.
+    const fs::path a = mDir / "a.abc", b = mDir / "b.abc", c = mDir / "c.abc";
+    ASSERT_EQ(run(hairsrBin() + " convert " + ex("groom.hair") + " --samples 8 -o " + a.string() + " --progress none").code, 0);
+    ASSERT_EQ(run(hairsrBin() + " convert " + ex("groom.hair") + " --samples 8 -o " + b.string() + " --progress none").code, 0);
+    ASSERT_EQ(run(hairsrBin() + " convert " + ex("groom.hair") + " --samples 6 -o " + c.string() + " --progress none").code, 0);
+    Result r = run(hairsrBin() + " compare --json " + a.string() + " " + b.string() + " --progress none");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("\"pos_err_mean\": 0.0"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("\"strands\": 3000"), std::string::npos) << r.out;
+    r = run(hairsrBin() + " compare " + a.string() + " " + c.string() + " --progress none");
+    EXPECT_EQ(r.code, 1);
+    EXPECT_EQ(lines(r.err), "1") << r.err;
+    EXPECT_NE(r.err.find(c.string()), std::string::npos) << r.err;
+    r = run(hairsrBin() + " compare " + a.string() + " " + (mDir / "missing.abc").string());
+    EXPECT_EQ(r.code, 2);
+}

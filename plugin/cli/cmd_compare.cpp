@@ -1,0 +1,88 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// `hairsr compare CACHE REFERENCE`: how far one animated curve cache is from another, with the
+// metrics of `hairsr bench` (DESIGN.md section 5). Used to check that a simulation has
+// converged (the same scene at N and 2N substeps) or how close a bake comes to a reference.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "core/base/error.h"
+#include "io/alembic/curve_cache.h"
+#include "plugin/cli/bench_metrics.h"
+#include "plugin/cli/cli_progress.h"
+#include "plugin/cli/commands.h"
+
+namespace hairsr::cli {
+
+namespace {
+
+// Rest length of each curve: its polyline length in the reference's first frame.
+std::vector<double> lengthsOfFirstFrame(const std::string& path) {
+    CurveCacheReader reader(path);
+    const auto& nv = reader.info().nVertices;
+    if (reader.info().frames < 1) throw FormatError(path + ": the cache has no frames");
+    std::vector<Vec3f> p;
+    reader.readPositions(0, p);
+    std::vector<double> len(nv.size(), 0.0);
+    size_t o = 0;
+    for (size_t s = 0; s < nv.size(); ++s) {
+        for (int32_t i = 1; i < nv[s]; ++i) len[s] += length(Vec3d(p[o + i]) - Vec3d(p[o + i - 1]));
+        if (!(len[s] > 0))
+            throw ValueError(path + ": frame 0: strand " + std::to_string(s) +
+                             " has zero length; relative errors need a length");
+        o += size_t(nv[s]);
+    }
+    return len;
+}
+
+int runCompare(const std::string& cache, const std::string& reference, bool asJson,
+               const GlobalOptions& g) {
+    CliProgress progress(parseProgressMode(g.progress), g.quiet);
+    const std::vector<double> L0 = lengthsOfFirstFrame(reference);
+    const CacheMetrics m = compareCaches(cache, reference, L0, nullptr, nullptr, {}, &progress);
+    if (asJson) {
+        nlohmann::json j{{"cache", cache},
+                         {"reference", reference},
+                         {"strands", m.strands},
+                         {"points", m.points},
+                         {"frames", m.frames},
+                         {"pos_err_mean", m.posErrMean},
+                         {"pos_err_mean_rel", m.posErrMeanRel},
+                         {"pos_err_p95", m.posErrP95},
+                         {"pos_err_max", m.posErrMax},
+                         {"len_err_mean", m.lenErrMean},
+                         {"len_err_max", m.lenErrMax},
+                         {"jitter", m.jitter}};
+        std::printf("%s\n", j.dump(2).c_str());
+        return 0;
+    }
+    std::printf("strands: %zu, points: %zu, frames: %d\n", m.strands, m.points, m.frames);
+    std::printf("position error: mean %.6g (%.3f%% of strand length), p95 %.6g, max %.6g\n",
+                m.posErrMean, 100 * m.posErrMeanRel, m.posErrP95, m.posErrMax);
+    std::printf("length error of the cache (vs the reference's first frame): mean %.3g, max %.3g\n",
+                m.lenErrMean, m.lenErrMax);
+    std::printf("jitter of the cache: %.6g per frame^2\n", m.jitter);
+    return 0;
+}
+
+}  // namespace
+
+void registerCompare(CLI::App& app, GlobalOptions& g) {
+    auto* cmd = app.add_subcommand(
+        "compare", "How far a curve cache is from a reference cache (same curves and frames)");
+    auto cache = std::make_shared<std::string>();
+    auto reference = std::make_shared<std::string>();
+    auto asJson = std::make_shared<bool>(false);
+    cmd->add_option("CACHE", *cache, "the cache to measure (.abc)")->required()->check(CLI::ExistingFile);
+    cmd->add_option("REFERENCE", *reference, "the reference cache (.abc); its first frame gives "
+                                             "the strand lengths")
+        ->required()
+        ->check(CLI::ExistingFile);
+    cmd->add_flag("--json", *asJson, "print JSON on stdout");
+    addCommonOptions(*cmd, g);
+    cmd->callback([=, &g] { g.run = [=, &g] { return runCompare(*cache, *reference, *asJson, g); }; });
+}
+
+}  // namespace hairsr::cli
