@@ -104,9 +104,22 @@ std::string cpuModel() {
 
 int main(int argc, char** argv) {
     std::vector<int> strandCounts = {1000, 10000, 100000};
-    int samples = 32, frames = 3, repeats = 3, threads = 0;
+    std::vector<int> substepCounts = {1, 4, 16};
+    int samples = 32, frames = 3, repeats = 3, threads = 0, projection = -1;
+    if (argc == 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
+        std::printf("usage: hairsr_bench_sim [--strands 1000,10000,100000] [--substeps 1,4,16] "
+                    "[--samples 32] [--frames 3] [--repeats 3] [--threads 0] "
+                    "[--constraint-iterations N (0 = pure DFTL)]\n");
+        return 0;
+    }
+    if ((argc - 1) % 2) {
+        std::fprintf(stderr, "option %s needs a value (--help for usage)\n", argv[argc - 1]);
+        return 2;
+    }
     for (int i = 1; i + 1 < argc; i += 2) {
         if (!std::strcmp(argv[i], "--strands")) strandCounts = parseList(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--substeps")) substepCounts = parseList(argv[i + 1]);
+        else if (!std::strcmp(argv[i], "--constraint-iterations")) projection = std::atoi(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--samples")) samples = std::atoi(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
@@ -122,12 +135,13 @@ int main(int argc, char** argv) {
     const TriMesh head = icosphere(0.1, 4);
     for (int strands : strandCounts) {
         const StrandSet g = groom(strands, samples);
-        for (int substeps : {1, 4}) {
+        for (int substeps : substepCounts) {
             for (int coll = 0; coll < 3; ++coll) {
                 for (int hh = 0; hh < 2; ++hh) {
                     SimParams p;
                     p.substeps = substeps;
                     p.threads = threads;
+                    if (projection >= 0) p.constraintIterations = projection;
                     p.hairHair = hh == 1;
                     p.hairRepulsion = 0.2;
                     p.gridCell = 0.01;
