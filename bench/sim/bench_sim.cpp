@@ -6,14 +6,12 @@
 //   hairsr_bench_sim [--strands 1000,10000,100000] [--samples 32] [--frames 3] [--repeats 3]
 //                    [--threads 0]
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
-#include <map>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -43,40 +41,6 @@ StrandSet groom(int strands, int samples) {
         g.addStrand(pts.data(), uint32_t(samples));
     }
     return g;
-}
-
-TriMesh icosphere(double radius, int levels) {
-    const double t = (1 + std::sqrt(5.0)) / 2;
-    std::vector<Vec3d> v = {{-1, t, 0}, {1, t, 0}, {-1, -t, 0}, {1, -t, 0}, {0, -1, t}, {0, 1, t},
-                            {0, -1, -t}, {0, 1, -t}, {t, 0, -1}, {t, 0, 1}, {-t, 0, -1}, {-t, 0, 1}};
-    for (auto& p : v) p = p / length(p);
-    std::vector<std::array<int32_t, 3>> f = {
-        {0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-        {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-        {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
-    for (int l = 0; l < levels; ++l) {
-        std::map<std::pair<int, int>, int> mid;
-        auto m = [&](int a, int b) {
-            auto k = std::make_pair(std::min(a, b), std::max(a, b));
-            auto it = mid.find(k);
-            if (it != mid.end()) return it->second;
-            Vec3d c = (v[size_t(a)] + v[size_t(b)]) * 0.5;
-            v.push_back(c / length(c));
-            return mid[k] = int(v.size() - 1);
-        };
-        std::vector<std::array<int32_t, 3>> g;
-        for (auto& tr : f) {
-            int a = m(tr[0], tr[1]), b = m(tr[1], tr[2]), c = m(tr[2], tr[0]);
-            g.push_back({tr[0], a, c}); g.push_back({tr[1], b, a});
-            g.push_back({tr[2], c, b}); g.push_back({a, b, c});
-        }
-        f.swap(g);
-    }
-    TriMesh mesh;
-    mesh.name = "head";
-    for (auto& p : v) mesh.vertices.push_back(Vec3f(p * radius));
-    mesh.triangles = f;
-    return mesh;
 }
 
 std::vector<int> parseList(const char* s) {
@@ -132,7 +96,8 @@ int main(int argc, char** argv) {
                 "predict | hair-hair grid | shape | FTL+collide | velocity |\n");
     std::printf("|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|\n");
     const char* collNames[] = {"none", "sphere+capsule", "mesh (VDB, 2 mm)"};
-    const TriMesh head = icosphere(0.1, 4);
+    TriMesh head = icosphereMesh({}, 0.1, 4);
+    head.name = "head";
     for (int strands : strandCounts) {
         const StrandSet g = groom(strands, samples);
         for (int substeps : substepCounts) {

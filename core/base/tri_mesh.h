@@ -24,4 +24,8 @@ struct TriMesh {
     void validate(const std::string& where) const;
 };
 
+/// A closed sphere of `radius` about `center` (scene units): the icosahedron subdivided
+/// `levels` times, 20 * 4^levels outward-facing triangles. Named "icosphere".
+TriMesh icosphereMesh(const Vec3d& center, double radius, int levels);
+
 }  // namespace hairsr

@@ -35,6 +35,15 @@ Quatd rotationBetween(const Vec3d& a, const Vec3d& b) {
     return Quatd{1 + c, x.x, x.y, x.z}.normalized();
 }
 
+// Parallel transport of a segment frame: `frame` turned by the shortest rotation taking the
+// unit rest direction it predicts (`wantUnit`) to the segment `cur`; unchanged for a zero
+// segment.
+Quatd carryFrame(const Quatd& frame, const Vec3d& wantUnit, const Vec3d& cur) {
+    const double cl = length(cur);
+    if (!(cl > 1e-300)) return frame;
+    return (rotationBetween(wantUnit, cur / cl) * frame).normalized();
+}
+
 Vec3d clampLength(const Vec3d& v, double maxLen) {
     const double l2 = lengthSquared(v);
     if (l2 > maxLen * maxLen) return v * (maxLen / std::sqrt(l2));
@@ -92,8 +101,8 @@ struct Solver::Impl {
     Vec3d gravity, wind;
     double turbulence = 0, margin = 0, maxSpeed = 1, teleportDist = 1, gridCell = 1;
     double hairRepulsion = 0;
-    std::vector<double> bendAlphaTilde;  // [points] XPBD compliance / dt^2 of each bend joint
     bool bend = false;
+    double bendAlphaTilde = 0;      // XPBD compliance / dt^2 of the bend constraints
     double bendDamping = 0;         // 1/s: XPBD damping coefficient beta of the bend joints
     double globalWeight = 0;        // per-substep weight of the global shape pull
     double hairFrictionStep = 0;    // per-substep blend toward the grid velocity
@@ -247,8 +256,7 @@ Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresP
     const double h = kShapeReferenceStep, dt = m.frameDt / params.substeps;
     auto alphaOf = [h](double k) { return k >= 1 ? 0.0 : h * h * (1 - k) / k; };
     if (params.bendStiffness > 0) {
-        const double at = alphaOf(params.bendStiffness) / (dt * dt);
-        m.bendAlphaTilde.assign(n, at);
+        m.bendAlphaTilde = alphaOf(params.bendStiffness) / (dt * dt);
         m.bend = true;
     }
     // Damping of the bend constraint (XPBD, Macklin et al. 2016, eq. 26): coefficient beta =
@@ -434,9 +442,9 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     });
     stats.predictMs += msSince(t0);
 
-    // 3. Shape: global pull toward the carried rest pose, then local constraints in the parent
-    // segment's frame (the frame is carried from the root by parallel transport), both as
-    // compliant (XPBD) constraints on the child point; then the mass-weighted length projection.
+    // 3. Shape: global pull toward the carried rest pose, then sweeps of local constraints in the
+    // parent segment's frame, both compliant (XPBD), each sweep followed by the mass-weighted
+    // length projection.
     t0 = Clock::now();
     const int chainIters = P.constraintIterations;
     if (globalWeight > 0 || bend || chainIters > 0) {
@@ -459,9 +467,7 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                         const Vec3d want = frame.rotate(restSeg[i]);
                         const Vec3d cur = x[i] - x[i - 1];
                         bendTarget[i] = cur - want;  // C at the start of the substep
-                        const double cl = length(cur);
-                        if (restLen[i] > 0 && cl > 1e-300)
-                            frame = (rotationBetween(want / restLen[i], cur / cl) * frame).normalized();
+                        if (restLen[i] > 0) frame = carryFrame(frame, want / restLen[i], cur);
                     }
                 } else {
                     for (uint32_t i = a + 1; i < b; ++i) shapeLambda[i] = Vec3d();
@@ -470,7 +476,7 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                     Quatd frame = rootT.rotation;
                     for (uint32_t i = a + 1; i < b; ++i) {
                         if (restLen[i] <= 0) continue;
-                        const double at = bendAlphaTilde[i];
+                        const double at = bendAlphaTilde;
                         const double gamma = at * bendDamping * dt;  // alpha beta / dt (Macklin 2016)
                         const Vec3d want = frame.rotate(restSeg[i]);
                         const Vec3d c = p[i] - p[i - 1] - want;
@@ -481,10 +487,7 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                         p[i] += dl;
                         p[i - 1] -= dl * wp;
                         shapeLambda[i] += dl;
-                        const Vec3d cur = p[i] - p[i - 1];
-                        const double cl = length(cur);
-                        if (cl > 1e-300)
-                            frame = (rotationBetween(want / restLen[i], cur / cl) * frame).normalized();
+                        frame = carryFrame(frame, want / restLen[i], p[i] - p[i - 1]);
                     }
                     // Lengths after every sweep (block Gauss-Seidel), so that a stiff shape and
                     // the length constraints settle together instead of trading corrections.
