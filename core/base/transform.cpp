@@ -30,13 +30,6 @@ Quatd Quatd::normalized() const {
     return {w / n, x / n, y / n, z / n};
 }
 
-Vec3d Quatd::rotate(const Vec3d& v) const {
-    // v' = v + 2w (q x v) + 2 q x (q x v), q the vector part.
-    Vec3d q{x, y, z};
-    Vec3d t = cross(q, v) * 2.0;
-    return v + t * w + cross(q, t);
-}
-
 void Quatd::toMatrix(double m[9]) const {
     m[0] = 1 - 2 * (y * y + z * z); m[1] = 2 * (x * y - w * z);     m[2] = 2 * (x * z + w * y);
     m[3] = 2 * (x * y + w * z);     m[4] = 1 - 2 * (x * x + z * z); m[5] = 2 * (y * z - w * x);

@@ -21,7 +21,13 @@ struct Quatd {
     Quatd operator*(const Quatd& o) const;
     Quatd conjugate() const { return {w, -x, -y, -z}; }
     Quatd normalized() const;
-    Vec3d rotate(const Vec3d& v) const;
+    Vec3d rotate(const Vec3d& v) const {
+        // v' = v + 2w (q x v) + 2 q x (q x v), q the vector part. Inline: every collision
+        // query and every shape-constraint step goes through it.
+        const Vec3d q{x, y, z};
+        const Vec3d t = cross(q, v) * 2.0;
+        return v + t * w + cross(q, t);
+    }
     /// Rotation matrix, row-major [3x3].
     void toMatrix(double m[9]) const;
 };
