@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Dense>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -106,19 +107,136 @@ void decodeStrandDeformation(const Vec3f* restStrand, const Frame& f, uint32_t s
     }
 }
 
-std::vector<Vec3f> decodeDeformation(const BoundStrands& rest, const std::vector<float>& deformation,
-                                     const RigidTransform& head) {
+namespace {
+/// Decodes every strand of a field with `decodeStrand` (decodeStrandDeformation or
+/// decodeStrandRotation); `what` names the mode in the size error.
+template <class DecodeStrand>
+std::vector<Vec3f> decodeStrands(const BoundStrands& rest, const std::vector<float>& data, const RigidTransform& head,
+                                 const char* what, DecodeStrand decodeStrand) {
     const uint32_t P = rest.samples;
-    if (deformation.size() != rest.count() * P * 3)
-        throw ValueError("deformation decode: expected " + std::to_string(rest.count() * P * 3) +
-                         " values (strands x samples x 3), got " + std::to_string(deformation.size()));
+    if (data.size() != rest.count() * P * 3)
+        throw ValueError(std::string(what) + " decode: expected " + std::to_string(rest.count() * P * 3) +
+                         " values (strands x samples x 3), got " + std::to_string(data.size()));
     std::vector<Vec3f> out(rest.count() * P);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, rest.count(), 256), [&](const tbb::blocked_range<size_t>& r) {
         for (size_t s = r.begin(); s != r.end(); ++s)
-            decodeStrandDeformation(rest.strand(s), rest.frames[s], P, &deformation[s * P * 3], head,
-                                    &out[s * P]);
+            decodeStrand(rest.strand(s), rest.frames[s], P, &data[s * P * 3], head, &out[s * P]);
     });
     return out;
+}
+}  // namespace
+
+std::vector<Vec3f> decodeDeformation(const BoundStrands& rest, const std::vector<float>& deformation,
+                                     const RigidTransform& head) {
+    return decodeStrands(rest, deformation, head, "deformation", decodeStrandDeformation);
+}
+
+const char* giModeName(GiMode m) {
+    switch (m) {
+        case GiMode::Paper: return "paper";
+        case GiMode::Deformation: return "displacement";
+        case GiMode::Rotation: return "rotation";
+    }
+    return "?";
+}
+
+GiMode parseFieldMode(const std::string& name) {
+    if (name == "displacement") return GiMode::Deformation;
+    if (name == "rotation") return GiMode::Rotation;
+    throw ValueError("field mode \"" + name + "\": must be \"rotation\" or \"displacement\"");
+}
+
+namespace {
+
+/// The rotation nearest (Frobenius) to M: the orthogonal polar factor, det +1.
+Eigen::Matrix3d nearestRotation(const Eigen::Matrix3d& m) {
+    Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+    d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+    return svd.matrixU() * d * svd.matrixV().transpose();
+}
+
+/// Weight of the parent segment's rotation in each segment's fit (encodeRotation), relative to
+/// the segment's own weight 1: it fixes the twist where the strand is straight.
+constexpr double kRotationPrior = 0.25;
+
+}  // namespace
+
+std::vector<float> encodeRotation(const BoundStrands& rest, const std::vector<Vec3f>& positions,
+                                  const RigidTransform& head) {
+    const uint32_t P = rest.samples;
+    checkFramePositions(positions, rest.count(), P, "rotation encode");
+    const RigidTransform inv = head.inverse();
+    const double mu = kRotationPrior;
+    std::vector<float> out(positions.size() * 3, 0.0f);
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, rest.count(), 64), [&](const tbb::blocked_range<size_t>& r) {
+        std::vector<Eigen::Vector3d> e(P), c(P);
+        std::vector<uint8_t> ok(P, 0);
+        for (size_t s = r.begin(); s != r.end(); ++s) {
+            const Frame& f = rest.frames[s];
+            Vec3d prev = inv.apply(Vec3d(positions[s * P]));
+            for (uint32_t j = 1; j < P; ++j) {
+                const size_t i = s * P + j;
+                const Vec3d x = inv.apply(Vec3d(positions[i]));
+                const Vec3d a = f.vectorToLocal(Vec3d(rest.rest[i]) - Vec3d(rest.rest[i - 1]));
+                const Vec3d b = f.vectorToLocal(x - prev);
+                prev = x;
+                const double la = length(a), lb = length(b);
+                ok[j] = la > 0 && lb > 0;
+                e[j] = ok[j] ? Eigen::Vector3d(a.x / la, a.y / la, a.z / la) : Eigen::Vector3d::Zero();
+                c[j] = ok[j] ? Eigen::Vector3d(b.x / lb, b.y / lb, b.z / lb) : Eigen::Vector3d::Zero();
+            }
+            Eigen::Matrix3d q = Eigen::Matrix3d::Identity();
+            for (uint32_t j = 1; j < P; ++j) {
+                if (ok[j]) {
+                    // Best rotation of the segment and its two neighbours (weights 1/2, 1, 1/2),
+                    // drawn towards the parent's rotation (which fixes the twist of a straight
+                    // piece); then the shortest arc that makes this segment exact.
+                    Eigen::Matrix3d m = mu * q;
+                    for (uint32_t k = j > 1 ? j - 1 : 1; k <= std::min(j + 1, P - 1); ++k)
+                        if (ok[k]) m += (k == j ? 1.0 : 0.5) * c[k] * e[k].transpose();
+                    const Eigen::Matrix3d fit = nearestRotation(m);
+                    const Eigen::Vector3d fe = fit * e[j];
+                    q = Eigen::Quaterniond::FromTwoVectors(fe, c[j]).toRotationMatrix() * fit;
+                }
+                // A zero-length segment carries no direction: it keeps its parent's rotation.
+                const Eigen::AngleAxisd aa(q);
+                const Eigen::Vector3d v = aa.axis() * aa.angle();
+                for (uint32_t k = (j == 1 ? 0u : j); k <= j; ++k) {
+                    out[3 * (s * P + k)] = float(v.x());
+                    out[3 * (s * P + k) + 1] = float(v.y());
+                    out[3 * (s * P + k) + 2] = float(v.z());
+                }
+            }
+        }
+    });
+    return out;
+}
+
+void decodeStrandRotation(const Vec3f* restStrand, const Frame& f, uint32_t samples, const float* d,
+                          const RigidTransform& head, Vec3f* out) {
+    Vec3d x(restStrand[0]);
+    out[0] = Vec3f(applyInline(head, x));
+    for (uint32_t j = 1; j < samples; ++j) {
+        const Vec3d e = f.vectorToLocal(Vec3d(restStrand[j]) - Vec3d(restStrand[j - 1]));
+        const Quatd q = Quatd::fromRotationVector(Vec3d(d[3 * j], d[3 * j + 1], d[3 * j + 2]));
+        x += f.vectorToWorld(q.rotate(e));
+        out[j] = Vec3f(applyInline(head, x));
+    }
+}
+
+std::vector<float> encodeField(GiMode mode, const BoundStrands& rest, const std::vector<Vec3f>& positions,
+                               const RigidTransform& head) {
+    if (mode == GiMode::Deformation) return encodeDeformation(rest, positions, head);
+    if (mode == GiMode::Rotation) return encodeRotation(rest, positions, head);
+    throw ValueError("field encode: paper mode is not a field mode");
+}
+
+std::vector<Vec3f> decodeField(GiMode mode, const BoundStrands& rest, const std::vector<float>& data,
+                               const RigidTransform& head) {
+    if (mode == GiMode::Deformation) return decodeDeformation(rest, data, head);
+    if (mode != GiMode::Rotation) throw ValueError("field decode: paper mode is not a field mode");
+    return decodeStrands(rest, data, head, "rotation", decodeStrandRotation);
 }
 
 std::vector<float> encodePaper(const PaperBounds& bounds, const std::vector<Vec3f>& positions) {

@@ -3,13 +3,14 @@
 //  - paper mode: positions normalised by the simulation bounds, c = (x - x_min) / |x_max - x_min|
 //    (Eq. 1) and back x = c |x_max - x_min| + x_min (Eq. 2); real-valued, 3 channels per sample
 //    (root only: 3 channels);
-//  - deformation mode: per sample, the offset of the simulated sample from its rest position,
+//  - deformation (displacement) mode: per sample, the offset of the simulated sample from its rest position,
 //    expressed in the root's rest frame after undoing the head's rigid motion, so that a rigid
 //    head motion leaves the image unchanged: d_j = F^T (H^-1 x_j - r_j), x_j = H (r_j + F d_j).
 // Images are channel-major [channels x height x width] so they map onto a [C, H, W] tensor.
 #pragma once
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/base/transform.h"
@@ -18,7 +19,12 @@
 
 namespace hairsr {
 
-enum class GiMode { Paper, Deformation };
+enum class GiMode { Paper, Deformation, Rotation };
+
+/// "paper", "displacement" (GiMode::Deformation), "rotation".
+const char* giModeName(GiMode m);
+/// Inverse of giModeName for the field modes ("displacement", "rotation"); ValueError otherwise.
+GiMode parseFieldMode(const std::string& name);
 
 struct GeometryImage {
     int width = 0, height = 0, channels = 0;
@@ -68,6 +74,19 @@ std::vector<Vec3f> decodeDeformation(const BoundStrands& rest, const std::vector
 /// One strand: writes samples world positions from samples x 3 local offsets.
 void decodeStrandDeformation(const Vec3f* restStrand, const Frame& restFrame, uint32_t samples,
                              const float* deformation, const RigidTransform& head, Vec3f* out);
+
+/// Rotation mode, per strand: out [strands x samples x 3] rotation vectors (see the top).
+std::vector<float> encodeRotation(const BoundStrands& rest, const std::vector<Vec3f>& positions,
+                                  const RigidTransform& head);
+/// One strand: world positions from samples x 3 rotation vectors, on its own rest shape.
+void decodeStrandRotation(const Vec3f* restStrand, const Frame& restFrame, uint32_t samples, const float* rotations,
+                          const RigidTransform& head, Vec3f* out);
+/// Encodes in a field mode (Deformation or Rotation; ValueError for Paper).
+std::vector<float> encodeField(GiMode mode, const BoundStrands& rest, const std::vector<Vec3f>& positions,
+                               const RigidTransform& head);
+/// Inverse of encodeField for every strand.
+std::vector<Vec3f> decodeField(GiMode mode, const BoundStrands& rest, const std::vector<float>& data,
+                               const RigidTransform& head);
 
 /// Paper mode, per strand: out [strands x samples x 3] normalised positions (Eq. 1).
 std::vector<float> encodePaper(const PaperBounds& bounds, const std::vector<Vec3f>& positions);

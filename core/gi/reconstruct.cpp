@@ -34,8 +34,8 @@ void paperBlend(const Vec3f* const* neighbours, const float* weights, int count,
 
 std::vector<Vec3f> reconstructField(const GeometryImage& field, const std::vector<Stencil>& stencils,
                                     const BoundStrands& dense, const RigidTransform& head) {
-    if (field.mode != GiMode::Deformation)
-        throw ValueError("field reconstruction: the image is not a deformation field");
+    if (field.mode != GiMode::Deformation && field.mode != GiMode::Rotation)
+        throw ValueError("field reconstruction: the image is a paper-mode image, not a displacement or rotation field");
     if (field.samples != dense.samples)
         throw ValueError("field reconstruction: the field has " + std::to_string(field.samples) +
                          " samples per texel, the dense strands " + std::to_string(dense.samples));
@@ -54,6 +54,7 @@ std::vector<Vec3f> reconstructField(const GeometryImage& field, const std::vecto
     std::vector<float> texelMajor(T * C);
     for (size_t c = 0; c < C; ++c)
         for (size_t t = 0; t < T; ++t) texelMajor[t * C + c] = field.data[c * T + t];
+    const bool rotation = field.mode == GiMode::Rotation;
     std::vector<Vec3f> out(dense.count() * P);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, dense.count(), 256), [&](const tbb::blocked_range<size_t>& r) {
         std::vector<float> d(C);
@@ -70,7 +71,8 @@ std::vector<Vec3f> reconstructField(const GeometryImage& field, const std::vecto
                 for (int k = 0; k < st.count; ++k) v += w[k] * rows[k][c];
                 d[c] = float(v);
             }
-            decodeStrandDeformation(dense.strand(s), dense.frames[s], P, d.data(), head, &out[s * P]);
+            if (rotation) decodeStrandRotation(dense.strand(s), dense.frames[s], P, d.data(), head, &out[s * P]);
+            else decodeStrandDeformation(dense.strand(s), dense.frames[s], P, d.data(), head, &out[s * P]);
         }
     });
     return out;

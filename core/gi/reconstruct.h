@@ -4,8 +4,9 @@
 //    weighted sum of particle j of its neighbour strands (the 4 corners of its LR quad, or the 3
 //    guides of its Delaunay triangle), with normalised inverse distances between the new root's
 //    predicted colour and each neighbour's root colour as weights;
-//  - field sampling: a dense strand samples the HR deformation field bilinearly at its root UV
-//    and adds it to its own rest shape (so the dense count does not depend on the grid).
+//  - field sampling: a dense strand samples the HR field bilinearly at its root UV and applies it
+//    to its own rest shape: adds it (displacement mode) or rotates its rest segments by it
+//    (rotation mode), so the dense count does not depend on the grid.
 #pragma once
 
 #include <vector>
@@ -23,10 +24,10 @@ void paperWeights(const Vec3f* neighbourColours, int count, const Vec3f& colour,
 void paperBlend(const Vec3f* const* neighbours, const float* weights, int count, uint32_t samples,
                 Vec3f* out);
 
-/// Field sampling for every dense strand: strand s reads `field` (deformation mode, same samples
-/// as `dense`) through `stencils[s]` and decodes it on its own rest shape and frame under `head`.
-/// Returns [strands x samples] world positions. Throws ValueError when the image is not in
-/// deformation mode or its sample count differs.
+/// Field sampling for every dense strand: strand s reads `field` (displacement or rotation mode,
+/// same samples as `dense`) through `stencils[s]` and decodes it on its own rest shape and frame
+/// under `head`. Returns [strands x samples] world positions. Throws ValueError when the image is
+/// in paper mode or its sample count differs.
 std::vector<Vec3f> reconstructField(const GeometryImage& field, const std::vector<Stencil>& stencils,
                                     const BoundStrands& dense, const RigidTransform& head);
 

@@ -69,6 +69,7 @@ PreparedScene prepareProceduralScene(const ProceduralSceneSpec& spec, Progress* 
 void appendSamples(const Upres& up, const PairedFrames& frames, SrDataset& out) {
     const SrStaticFeatures f = srStaticFeatures(up);
     const SrTargetBuilder target(up);
+    out.setField(giModeName(up.options().fieldMode));
     for (size_t i = 0; i < frames.frames(); ++i) {
         SrSample s = srSample(up, f, frames.guides[i], frames.heads[i]);
         s.hr = target.target(frames.dense[i], frames.heads[i]);

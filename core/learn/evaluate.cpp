@@ -82,6 +82,7 @@ std::vector<MethodResult> evaluateMethods(const SceneDesc& scene, const GroomSet
     std::vector<MethodResult> out;
     for (size_t m = 0; m < methods.size(); ++m) {
         DenseFrames dense(scene, groom, colliders, DenseMethod::parse(methods[m].method), methods[m].sr);
+        if (methods[m].upres) dense.setUpres(methods[m].upres.get());
         std::vector<double> ms;
         for (size_t f = 1; f < frames.frames(); ++f) {
             checkCancelled(progress);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -43,6 +44,9 @@ struct EvalMethod {
     std::string label;
     std::string method;
     SuperResolve sr;
+    /// The Upres object to make the strands with instead of the groom's (another field mode);
+    /// null = the groom's.
+    std::shared_ptr<const Upres> upres;
 };
 
 struct MethodResult {

@@ -53,6 +53,7 @@ SrStaticFeatures srStaticFeatures(const Upres& up) {
                          ") must be 2 or 4 times the LR grid (" + std::to_string(lr.width) + "x" +
                          std::to_string(lr.height) + ") in both directions");
     f.factor = hr.width / lr.width;
+    f.fieldMode = up.options().fieldMode;
     const BoundStrands& D = up.dense();
     const BoundStrands& G = up.guides();
     const uint32_t P = D.samples;
@@ -175,13 +176,15 @@ SrConfig srShapeConfig(const SrStaticFeatures& f) {
     c.factor = f.factor;
     c.lrWidth = f.lrW;
     c.lrHeight = f.lrH;
+    c.field = giModeName(f.fieldMode);
     return c;
 }
 
 SrSample srSample(const SrStaticFeatures& f, const GeometryImage& lr) {
-    if (lr.width != f.lrW || lr.height != f.lrH || lr.channels != f.channels || lr.mode != GiMode::Deformation)
-        throw ValueError("SR features: the LR image is " + std::to_string(lr.width) + "x" + std::to_string(lr.height) +
-                         " with " + std::to_string(lr.channels) + " channels, expected a deformation image " +
+    if (lr.width != f.lrW || lr.height != f.lrH || lr.channels != f.channels || lr.mode != f.fieldMode)
+        throw ValueError("SR features: the LR image is a " + std::string(giModeName(lr.mode)) + " image " +
+                         std::to_string(lr.width) + "x" + std::to_string(lr.height) + " with " +
+                         std::to_string(lr.channels) + " channels, expected a " + giModeName(f.fieldMode) + " image " +
                          std::to_string(f.lrW) + "x" + std::to_string(f.lrH) + " with " + std::to_string(f.channels));
     SrSample s;
     s.h = f.lrH;
@@ -257,11 +260,11 @@ void setGuideTexels(const Upres& up, const SrStaticFeatures& f, const std::vecto
     const size_t T = size_t(f.hrW) * size_t(f.hrH);
     s.guideMask.assign(T, 0.0f);
     s.guideValues.assign(size_t(s.channels) * T, 0.0f);
-    writeGuideTexels(f, encodeDeformation(G, guidePositions, head), s.channels, s.guideValues, &s.guideMask);
+    writeGuideTexels(f, encodeField(f.fieldMode, G, guidePositions, head), s.channels, s.guideValues, &s.guideMask);
 }
 
 GeometryImage hrFieldImage(const Upres& up, std::vector<float> data) {
-    GeometryImage img(up.options().hr, GiMode::Deformation, up.samples(), up.hrMask());
+    GeometryImage img(up.options().hr, up.options().fieldMode, up.samples(), up.hrMask());
     if (data.size() != img.data.size())
         throw ValueError("SR features: HR field of " + std::to_string(data.size()) + " values, expected " +
                          std::to_string(img.data.size()) + " (" + std::to_string(img.channels) + " x " +
@@ -344,8 +347,16 @@ std::vector<float> SrTargetBuilder::target(const std::vector<Vec3f>& densePositi
     const Impl& m = *mImpl;
     const BoundStrands& D = m.up->dense();
     checkFramePositions(densePositions, D.count(), D.samples, "SR target dense positions");
-    const std::vector<float> d = encodeDeformation(D, densePositions, head);
+    return targetFromData(encodeField(m.up->options().fieldMode, D, densePositions, head));
+}
+
+std::vector<float> SrTargetBuilder::targetFromData(const std::vector<float>& d) const {
+    const Impl& m = *mImpl;
+    const BoundStrands& D = m.up->dense();
     const int C = int(3 * D.samples), M = int(m.texelOf.size());
+    if (d.size() != D.count() * size_t(C))
+        throw ValueError("SR target: " + std::to_string(d.size()) + " values for " + std::to_string(D.count()) +
+                         " strands x " + std::to_string(C) + " channels");
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(M, C);
     for (size_t s = 0; s < D.count(); ++s) {
         const Stencil& st = m.stencils[s];
@@ -442,7 +453,7 @@ SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int th
         // model's count and back would blur them).
         if (exact) {
             checkFramePositions(*guides->positions, u.guides().count(), u.guides().samples, "SR stage guide positions");
-            const std::vector<float> d = encodeDeformation(u.guides(), *guides->positions, guides->head);
+            const std::vector<float> d = encodeField(u.options().fieldMode, u.guides(), *guides->positions, guides->head);
             if (guideValues == GuideValues::AtRoot) writeGuideRoots(st->features, d, lr.channels, hr);
             else writeGuideTexels(st->features, d, lr.channels, hr, nullptr);
         }

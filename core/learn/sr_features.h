@@ -4,7 +4,9 @@
 // (makeSrStage), so the two can never drift apart.
 //
 // Inputs of one frame, from an Upres object (guides, dense rest strands, LR/HR grids):
-//  - lr   [C x h x w]  Upres::lrDeformation of the simulated guides (C = 3 x samples), metres;
+//  - lr   [C x h x w]  Upres::lrDeformation of the simulated guides (C = 3 x samples): offsets
+//                      (metres, displacement mode, the default) or rotation vectors (radians,
+//                      rotation mode), as UpresOptions::fieldMode says;
 //  - stat [S x H x W]  static per-HR-texel channels (kSrStaticChannels), splatted from the dense
 //                      rest strands with the bilinear weights by which fromField samples them
 //                      (texels no strand touches take the mean of their neighbours):
@@ -26,8 +28,8 @@
 // Target of training: the HR deformation field T [C x H x W] that best reproduces the fully
 // simulated dense strands when fromField samples it, i.e. the least-squares solution of
 //   sum_s | sum_k w_sk T_k - d_s |^2 + lambda sum_(a,b neighbours) |T_a - T_b|^2
-// with w_sk the bilinear stencil of dense root s, d_s = encodeDeformation of its simulated
-// positions (root frame offsets), and a small smoothness weight lambda that fills texels no
+// with w_sk the bilinear stencil of dense root s, d_s = encodeField of its simulated positions
+// (the groom's field mode), and a small smoothness weight lambda that fills texels no
 // strand reaches. The normal matrix depends on the rest pose only: it is factorised once.
 #pragma once
 
@@ -47,6 +49,7 @@ constexpr int kSrStaticChannels = 18;
 struct SrStaticFeatures {
     int lrW = 0, lrH = 0, hrW = 0, hrH = 0, factor = 2;
     int channels = 0;                ///< C = 3 x samples
+    GiMode fieldMode = GiMode::Deformation;  ///< what the C channels hold (UpresOptions::fieldMode)
     std::vector<float> stat;         ///< [kSrStaticChannels x hrH x hrW]
     std::vector<float> support;      ///< [hrH x hrW] 1 where some dense root samples the texel
     /// [guides] the HR texel holding guide g's root (row-major index), -1 when none does (root
@@ -99,6 +102,8 @@ public:
 
     /// [C x H x W] target for dense positions [dense x samples] (world) at head transform `head`.
     std::vector<float> target(const std::vector<Vec3f>& densePositions, const RigidTransform& head) const;
+    /// [C x H x W] target for any per-dense-strand data [dense x C] (C = 3 x samples).
+    std::vector<float> targetFromData(const std::vector<float>& perStrand) const;
 
 private:
     struct Impl;

@@ -33,6 +33,7 @@ DenseFrames::DenseFrames(const SceneDesc& scene, const GroomSetup& groom, Collid
                          DenseMethod method, SuperResolve sr)
     : mScene(scene), mGroom(groom), mColliders(colliders), mMethod(std::move(method)), mSr(std::move(sr)) {
     if (!groom.upres) throw ValueError("dense frames need the groom's Upres object");
+    mUpres = groom.upres.get();
     if (mMethod.isSr && !mSr) throw ModelError("method sr needs a super-resolution model");
     // interp and follow are the baselines as DCCs and TressFX give them: no post-process.
     const bool raw = !mMethod.isSr && (mMethod.upres == UpresMethod::Interp || mMethod.upres == UpresMethod::Follow);
@@ -61,9 +62,18 @@ DenseFrames::DenseFrames(const SceneDesc& scene, const GroomSetup& groom, Collid
     }
 }
 
+void DenseFrames::setUpres(const Upres* upres) {
+    if (upres && (upres->denseCount() != mGroom.upres->denseCount() || upres->guideCount() != mGroom.upres->guideCount() ||
+                  upres->samples() != mGroom.upres->samples()))
+        throw ValueError("dense frames: the Upres object has " + std::to_string(upres->guideCount()) + " guides and " +
+                         std::to_string(upres->denseCount()) + " dense strands, the groom " +
+                         std::to_string(mGroom.upres->guideCount()) + " and " + std::to_string(mGroom.upres->denseCount()));
+    mUpres = upres ? upres : mGroom.upres.get();
+}
+
 std::vector<Vec3f> DenseFrames::make(int frame, const std::vector<Vec3f>& guides, DenseFrameStats* stats,
                                      Progress* progress) {
-    const Upres& up = *mGroom.upres;
+    const Upres& up = *mUpres;
     const RigidTransform head = mScene.headMotion.at(frame);
     auto t0 = std::chrono::steady_clock::now();
     std::vector<Vec3f> dense;
@@ -81,6 +91,16 @@ std::vector<Vec3f> DenseFrames::make(int frame, const std::vector<Vec3f>& guides
         dense = up.apply(mMethod.upres, guides, head);
     }
     const double upresMs = msSince(t0) - srMs;
+    if (stats) {
+        stats->upresMs += upresMs;
+        stats->srMs += srMs;
+    }
+    return postProcessed(frame, std::move(dense), stats, progress);
+}
+
+std::vector<Vec3f> DenseFrames::postProcessed(int frame, std::vector<Vec3f> dense, DenseFrameStats* stats,
+                                              Progress* progress) {
+    const Upres& up = *mUpres;
     auto tp = std::chrono::steady_clock::now();
     PostProcessReport report;
     if (mLengths || mCollisions) {
@@ -106,8 +126,6 @@ std::vector<Vec3f> DenseFrames::make(int frame, const std::vector<Vec3f>& guides
                              progress);
     }
     if (stats) {
-        stats->upresMs += upresMs;
-        stats->srMs += srMs;
         stats->postMs += msSince(tp);
         stats->post = report;
     }

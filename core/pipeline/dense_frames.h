@@ -70,10 +70,19 @@ public:
     DenseFrames(const SceneDesc& scene, const GroomSetup& groom, ColliderSet* colliders,
                 DenseMethod method, SuperResolve sr = {});
 
+    /// Makes the dense strands with `upres` instead of the groom's own Upres object (the same
+    /// guides and dense strands, other options: for example the other field mode, to compare a
+    /// model of that mode); null = the groom's. `upres` must outlive this object.
+    void setUpres(const Upres* upres);
+
     /// Dense positions [dense x samples] for `frame`, from guide positions [guides x samples]
     /// (world). Poses the colliders at `frame`. Not thread-safe (colliders are posed).
     std::vector<Vec3f> make(int frame, const std::vector<Vec3f>& guidePositions,
                             DenseFrameStats* stats = nullptr, Progress* progress = nullptr);
+    /// The post-process of this method (length projection, collisions posed at `frame`) applied
+    /// to dense positions [dense x samples] made elsewhere; make() ends with it.
+    std::vector<Vec3f> postProcessed(int frame, std::vector<Vec3f> dense, DenseFrameStats* stats = nullptr,
+                                     Progress* progress = nullptr);
 
     const DenseMethod& method() const { return mMethod; }
     bool lengthsStage() const { return mLengths; }
@@ -82,6 +91,7 @@ public:
 private:
     const SceneDesc& mScene;
     const GroomSetup& mGroom;
+    const Upres* mUpres = nullptr;  ///< the Upres object in use (the groom's unless setUpres)
     ColliderSet* mColliders;
     DenseMethod mMethod;
     SuperResolve mSr;

@@ -109,6 +109,7 @@ GroomSetup prepareGroom(const SceneDesc& scene, const StrandSet& groomIn, const 
         UpresOptions uo;
         uo.lr = GridSpec{up.lrSize, up.lrSize};
         uo.hr = GridSpec{up.hrSize, up.hrSize};
+        uo.fieldMode = parseFieldMode(up.field);
         g.upres = std::make_unique<Upres>(g.scalp, g.guides, g.dense, uo, progress);
     }
     return g;

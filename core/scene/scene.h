@@ -51,6 +51,8 @@ struct UpresSettings {
     int lrSize = 16;                  ///< low-resolution grid, texels per side
     int hrSize = 32;                  ///< high-resolution grid, texels per side (2x or 4x lr)
     std::string method = "sr";        ///< default method of hairsr-bake / upres
+    std::string field = "displacement";  ///< what field images hold: "displacement" (root-frame
+                                         ///< offsets) or "rotation" (per-segment rotations)
     std::filesystem::path model;      ///< SR model file; empty = the shipped default model
     double scalpRadius = 0;           ///< scene units: scalp faces within this of a root when
                                       ///< the scalp is found on a head mesh; 0 = automatic

@@ -49,6 +49,8 @@ void SrConfig::validate() const {
     if ((lrWidth == 0) != (lrHeight == 0))
         throw ValueError("SrConfig.lrWidth and lrHeight must both be 0 (any grid) or both set, got " +
                          std::to_string(lrWidth) + " x " + std::to_string(lrHeight));
+    if (!field.empty() && field != "rotation" && field != "displacement")
+        throw ValueError("SrConfig.field = \"" + field + "\", must be \"rotation\", \"displacement\" or empty");
     if (mean.empty() != scale.empty())
         throw ValueError("SrConfig.mean and scale must both be set or both empty");
     if (staticMean.empty() != staticScale.empty())
@@ -92,6 +94,10 @@ std::string SrConfig::differences(const SrConfig& data) const {
     add("channels", channels, data.channels);
     add("staticChannels", staticChannels, data.staticChannels);
     add("factor", factor, data.factor);
+    if (!field.empty() && !data.field.empty() && field != data.field) {
+        if (!out.empty()) out += "; ";
+        out += "field: model " + field + ", data " + data.field;
+    }
     if (lrWidth != 0 && data.lrWidth != 0) {
         add("lrWidth", lrWidth, data.lrWidth);
         add("lrHeight", lrHeight, data.lrHeight);
@@ -111,6 +117,7 @@ std::string SrConfig::toJson() const {
     j["tail_convs"] = tailConvs;
     j["lr_width"] = lrWidth;
     j["lr_height"] = lrHeight;
+    j["field"] = field;
     j["name"] = name;
     j["mean"] = mean;
     j["scale"] = scale;
@@ -153,6 +160,7 @@ SrConfig SrConfig::fromJson(const std::string& text, const std::string& where) {
         c.zeroInitLast = j.at("zero_init_last").get<bool>();
         // Provenance, absent from files written before it existed.
         c.trainedSteps = j.value("trained_steps", 0);
+        c.field = j.value("field", std::string("displacement"));
         c.weightsStep = j.value("weights_step", 0);
     } catch (const nlohmann::json::exception& e) {
         throw FormatError(where + ": model config: " + e.what());

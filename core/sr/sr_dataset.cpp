@@ -33,6 +33,14 @@ void SrDataset::append(SrSample s) {
     mSamples.push_back(std::move(s));
 }
 
+void SrDataset::setField(const std::string& field) {
+    if (field != "rotation" && field != "displacement")
+        throw ValueError("SR dataset: field \"" + field + "\" must be \"rotation\" or \"displacement\"");
+    if (!mSamples.empty() && field != mField)
+        throw ValueError("SR dataset: samples of field " + field + " added to a data set of field " + mField);
+    mField = field;
+}
+
 SrConfig SrDataset::shapeConfig() const {
     SrConfig c;
     c.channels = channels();
@@ -40,6 +48,7 @@ SrConfig SrDataset::shapeConfig() const {
     c.factor = empty() ? 2 : factor();
     c.lrWidth = w();
     c.lrHeight = h();
+    c.field = mField;
     return c;
 }
 

@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "core/sr/sr_model.h"
@@ -33,9 +34,14 @@ public:
     int factor() const { return empty() ? 0 : mSamples[0].factor; }
     int channels() const { return empty() ? 0 : mSamples[0].channels; }
     int staticChannels() const { return empty() ? 0 : mSamples[0].staticChannels; }
+    /// What the deformation channels hold ("rotation" or "displacement", SrConfig::field);
+    /// files written before the field existed read as "displacement".
+    const std::string& field() const { return mField; }
+    /// ValueError for another name, or for a field other than the current one once samples exist.
+    void setField(const std::string& field);
 
     /// The shape fields of a model config for this data (channels, static channels, factor,
-    /// LR grid); architecture fields keep their defaults.
+    /// LR grid, field); architecture fields keep their defaults.
     SrConfig shapeConfig() const;
 
     /// Per-channel normalisation from this data: deformation mean/std over the LR texels and
@@ -51,6 +57,7 @@ public:
 
 private:
     std::vector<SrSample> mSamples;
+    std::string mField = "displacement";
 };
 
 }  // namespace hairsr

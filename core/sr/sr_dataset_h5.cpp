@@ -125,6 +125,7 @@ void SrDataset::save(const std::filesystem::path& file) const {
         writeAttr(g.id, "channels", channels(), fs);
         writeAttr(g.id, "static_channels", staticChannels(), fs);
         writeAttr(g.id, "has_guides", guides ? 1 : 0, fs);
+        writeAttr(g.id, "field_rotation", mField == "rotation" ? 1 : 0, fs);
         const hsize_t C = channels(), S = staticChannels();
         writeArray(g.id, "lr", mSamples, {C, hsize_t(h()), hsize_t(w())},
                    [](const SrSample& s) -> const std::vector<float>& { return s.lr; }, fs);
@@ -170,6 +171,8 @@ SrDataset SrDataset::load(const std::filesystem::path& file) {
                           ", " + std::to_string(h) + " x " + std::to_string(w) + ", factor " +
                           std::to_string(factor) + ", channels " + std::to_string(C) + ")");
     SrDataset ds;
+    // 1 = rotation field; absent in files written before rotation mode (displacement).
+    if (H5Aexists(g.id, "field_rotation") > 0) ds.setField(readAttr(g.id, "field_rotation", fs) ? "rotation" : "displacement");
     if (n == 0) return ds;
     const hsize_t N = n, H = hsize_t(h) * factor, W = hsize_t(w) * factor;
     auto lr = readArray(g.id, "lr", {N, hsize_t(C), hsize_t(h), hsize_t(w)}, fs);

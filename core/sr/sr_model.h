@@ -44,6 +44,10 @@ struct SrConfig {
     int tailConvs = 4;
     /// LR grid the model was trained for, texels; 0 = any size is accepted.
     int lrWidth = 0, lrHeight = 0;
+    /// What the deformation channels hold: "rotation" or "displacement" (the geometry-image
+    /// field modes, docs/model.md); "" = not fixed yet (training takes the data set's). Model
+    /// files without it are "displacement" (written before rotation mode existed).
+    std::string field;
     /// Free text: preset name, data set, what the channels mean.
     std::string name;
     /// Deformation normalisation, [C] each, in data units (metres): x_n = (x - mean) / scale.
@@ -68,7 +72,7 @@ struct SrConfig {
     static SrConfig preset(const std::string& size);
     /// Empty when `data` fits this model; otherwise a "; "-separated list of what differs,
     /// naming field, model value and data value. Compares version, channels, staticChannels,
-    /// factor and (where this config fixes them) lrWidth/lrHeight.
+    /// factor and (where both fix them) field and lrWidth/lrHeight.
     std::string differences(const SrConfig& data) const;
     /// JSON text of the whole config (the form stored in model files).
     std::string toJson() const;

@@ -247,6 +247,7 @@ TrainReport trainSrModel(const SrConfig& configIn, const SrDataset& train, const
     const SrConfig shape = train.shapeConfig();
     if (config.channels == 0) config.channels = shape.channels;
     if (config.staticChannels == 0) config.staticChannels = shape.staticChannels;
+    if (config.field.empty()) config.field = shape.field;
     if (config.lrWidth == 0 && config.lrHeight == 0) {
         config.lrWidth = shape.lrWidth;
         config.lrHeight = shape.lrHeight;

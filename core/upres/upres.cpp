@@ -46,6 +46,8 @@ void UpresOptions::validate() const {
         throw ValueError("upres: interpNeighbours must be 1..4, got " + std::to_string(interpNeighbours));
     if (!(idwPower > 0 && idwPower <= 8))
         throw ValueError("upres: idwPower must be in (0, 8], got " + std::to_string(idwPower));
+    if (fieldMode != GiMode::Deformation && fieldMode != GiMode::Rotation)
+        throw ValueError("upres: the field mode must be displacement or rotation, not paper");
 }
 
 Upres::Upres(const Scalp& scalp, const StrandSet& guidesRest, const StrandSet& denseRest,
@@ -136,8 +138,8 @@ void Upres::snap(std::vector<Vec3f>& out, const std::vector<Vec3f>& guidePositio
 
 GeometryImage Upres::lrDeformation(const std::vector<Vec3f>& guidePositions, const RigidTransform& head) const {
     checkGuides(guidePositions);
-    std::vector<float> d = encodeDeformation(mGuides, guidePositions, head);
-    return fillImage(mOptions.lr, mLrSampler.mask(), GiMode::Deformation, mGuides.samples, mLrGuideStencils, d,
+    std::vector<float> d = encodeField(mOptions.fieldMode, mGuides, guidePositions, head);
+    return fillImage(mOptions.lr, mLrSampler.mask(), mOptions.fieldMode, mGuides.samples, mLrGuideStencils, d,
                      mGuides.count());
 }
 
@@ -160,6 +162,9 @@ GeometryImage Upres::upsample(const GeometryImage& lr) const {
 std::vector<Vec3f> Upres::fromField(const GeometryImage& hrField, const std::vector<Vec3f>& guidePositions,
                                     const RigidTransform& head) const {
     checkGuides(guidePositions);
+    if (hrField.mode != mOptions.fieldMode)
+        throw ValueError(std::string("upres: the HR field is in ") + giModeName(hrField.mode) + " mode, this groom's field is " +
+                         giModeName(mOptions.fieldMode));
     if (!(hrField.grid() == mOptions.hr))
         throw ValueError("upres: the HR field is " + std::to_string(hrField.width) + "x" +
                          std::to_string(hrField.height) + ", the HR grid " + std::to_string(mOptions.hr.width) +

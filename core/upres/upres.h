@@ -11,8 +11,9 @@
 //  - paper-tri:  the same blend over the 3 guides of the Delaunay triangle instead of a quad;
 //  - delaunay:   guide deformations (root frame) interpolated over the Delaunay triangulation at
 //                the dense root UV and applied to the dense strand's own rest shape;
-//  - field:      LR deformation image from the guides, bilinear upsample to HR (network-free),
-//                sampled at each dense root UV and added to its own rest shape.
+//  - field:      LR field image from the guides (displacement mode by default, rotation mode
+//                as an option: UpresOptions::fieldMode), bilinear upsample to HR
+//                (network-free), sampled at each dense root UV and applied to its own rest shape.
 // Built once from the rest pose; apply() per frame is stateless and thread-safe.
 #pragma once
 
@@ -44,6 +45,11 @@ struct UpresOptions {
     /// Dense strands marked as guides (isGuide = 1, guideIds = g) take guide g's positions
     /// exactly in every method (DESIGN.md: guide texels replaced by the exact guide values).
     bool snapGuides = true;
+    /// What the LR/HR field images hold (lrDeformation, fromField, the field method and the SR
+    /// network): GiMode::Deformation (root-frame displacements, the default) or
+    /// GiMode::Rotation (per-segment rotations; better on some grooms, worse on curly ones,
+    /// measured in docs/model.md).
+    GiMode fieldMode = GiMode::Deformation;
     /// Paper mode simulation bounds; empty = rest guides' box grown by the longest guide.
     Box3d paperBounds;
     void validate() const;
@@ -70,15 +76,17 @@ public:
     const std::vector<uint32_t>& denseOffsets() const { return mDenseOffsets; }
     const std::vector<float>& denseRestLengths() const { return mDense.restLengths; }
 
-    /// LR deformation image of a frame: guide deformations (root frame) interpolated onto the
-    /// LR texels over the guide Delaunay triangulation. `guidePositions` [guides x samples] world.
+    /// LR field image of a frame (options().fieldMode): guide encodings (root frame) interpolated
+    /// onto the LR texels over the guide Delaunay triangulation. `guidePositions` [guides x
+    /// samples] world.
     GeometryImage lrDeformation(const std::vector<Vec3f>& guidePositions, const RigidTransform& head) const;
     /// LR paper-mode image (3 x samples channels, Eq. 1) of the guide-interpolated LR strands.
     GeometryImage lrPaper(const std::vector<Vec3f>& guidePositions) const;
     /// Bilinear LR -> HR upsampling on the HR mask (the network-free "SR").
     GeometryImage upsample(const GeometryImage& lr) const;
 
-    /// Dense strands from an HR deformation field (network output or upsample()).
+    /// Dense strands from an HR field in options().fieldMode (network output or upsample());
+    /// ValueError for another mode or grid.
     std::vector<Vec3f> fromField(const GeometryImage& hrField, const std::vector<Vec3f>& guidePositions,
                                  const RigidTransform& head) const;
     /// Paper blend from an LR and an HR paper image; `triangles` selects paper-tri.

@@ -319,6 +319,9 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
         if (up.hrSize != 2 * up.lrSize && up.hrSize != 4 * up.lrSize)
             ur.fail("upres.hr_size", "must be 2 or 4 times upres.lr_size (" + std::to_string(up.lrSize) + ")");
         up.method = ur.string("method", up.method);
+        up.field = ur.string("field", up.field);
+        if (up.field != "rotation" && up.field != "displacement")
+            ur.fail("upres.field", "must be \"rotation\" or \"displacement\", got \"" + up.field + "\"");
         up.model = ur.filePath("model", false);
         up.scalpRadius = ur.number("scalp_radius", up.scalpRadius);
         if (up.scalpRadius < 0) ur.fail("upres.scalp_radius", "must be >= 0 (scene units; 0 = automatic)");
@@ -411,7 +414,7 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
     const UpresSettings& up = s.upres;
     j["upres"] = {{"groom_role", up.groomRole}, {"dense_count", up.denseCount}, {"guide_ratio", up.guideRatio},
                   {"guide_selection", up.guideSelection}, {"lr_size", up.lrSize}, {"hr_size", up.hrSize},
-                  {"method", up.method}, {"scalp_radius", up.scalpRadius},
+                  {"method", up.method}, {"field", up.field}, {"scalp_radius", up.scalpRadius},
                   {"parameterization", up.parameterization}, {"seed", up.seed}};
     if (!up.model.empty()) j["upres"]["model"] = relPath(up.model, base);
     if (!s.output.empty()) j["output"] = relPath(s.output, base);

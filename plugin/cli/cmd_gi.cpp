@@ -70,7 +70,8 @@ void registerGi(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("-o,--output", a->output, "output .png")->required();
     cmd->add_option("--guides", a->guides, "guide cache; without it the rest pose is shown");
     cmd->add_option("--frame", a->frame, "frame of the guide cache (default: its first)");
-    cmd->add_option("--mode", a->mode, "paper (root positions, Eq. 1) or deformation (offsets in the root frame)")->capture_default_str();
+    cmd->add_option("--mode", a->mode, "paper (root positions, Eq. 1) or deformation (the scene's field image: root-frame offsets, or "
+                                    "per-segment rotations with upres.field = rotation)")->capture_default_str();
     cmd->add_option("--res", a->res, "lr (the guides' grid), hr (bilinear upsample) or sr (the network)")->capture_default_str();
     cmd->add_option("--model", a->model, "SR model for --res sr");
     cmd->add_option("--sample", a->sample, "strand sample to show (default: root in paper mode, tip in deformation mode)");

@@ -154,7 +154,8 @@ std::vector<double> movingAverage(const std::vector<double>& y, int window) {
     return out;
 }
 
-/// Two panels stacked: train loss (normalised, log) and validation RMS in mm (log) against
+/// Two panels stacked: train loss (normalised, log) and validation RMS in mm (mrad for a rotation
+/// field; log) against
 /// step, one colour per run; the bilinear baseline of this run's validation set as a grey line.
 void writeLossPlot(const fs::path& file, const std::vector<LossLog>& runs, double baselineRms, Progress* progress) {
     std::vector<PlotSeries> trainSeries, valSeries;
@@ -228,17 +229,19 @@ int finishTraining(const TrainArgs& a, CliProgress& progress, const TrainReport&
     std::string line = "wrote " + a.output + " (" + r.config.name + ", " + std::to_string(r.steps) + " steps in " +
                        std::to_string(int(r.seconds + 0.5)) + " s; loss log " + csv.string() + ")";
     if (!r.valRms.empty()) {
+        // The field's units: metres (displacement) or radians (rotation), printed x 1000.
+        const char* unit = r.config.field == "rotation" ? "mrad" : "mm";
         char buf[256];
-        std::snprintf(buf, sizeof buf, "; weights of step %d: validation RMS %.3f mm, bilinear %.3f mm (%.2fx)",
-                      r.keptStep, r.keptValRms * 1e3, r.baselineValRms * 1e3,
+        std::snprintf(buf, sizeof buf, "; weights of step %d: validation RMS %.3f %s, bilinear %.3f %s (%.2fx)",
+                      r.keptStep, r.keptValRms * 1e3, unit, r.baselineValRms * 1e3, unit,
                       r.baselineValRms > 0 ? r.keptValRms / r.baselineValRms : 0.0);
         line += buf;
         if (!r.valSteps.empty() && r.valSteps.front() == 0) {
-            std::snprintf(buf, sizeof buf, "; initial model %.3f mm", r.valRms.front() * 1e3);
+            std::snprintf(buf, sizeof buf, "; initial model %.3f %s", r.valRms.front() * 1e3, unit);
             line += buf;
         }
         if (r.keptStep != r.steps) {
-            std::snprintf(buf, sizeof buf, "; last step %.3f mm", r.valRms.back() * 1e3);
+            std::snprintf(buf, sizeof buf, "; last step %.3f %s", r.valRms.back() * 1e3, unit);
             line += buf;
         }
     }
@@ -285,21 +288,34 @@ int runTrainData(const TrainArgs& a, const GlobalOptions& g) {
 void reportHeldOut(const TrainArgs& a, const GlobalOptions& g, RunContext& ctx, const std::vector<SceneDesc>& scenes,
                    const std::vector<PairedFrames>& frames, CliProgress& progress) {
     const Upres& up = *ctx.groom->upres;
+    const GroomSetup& groom = *ctx.groom;
+    // The groom in the other field mode: a --compare model of that mode runs on it, and the
+    // network-free field is shown in both modes (which suits this groom is worth knowing).
+    const GiMode ownMode = up.options().fieldMode;
+    const GiMode otherMode = ownMode == GiMode::Rotation ? GiMode::Deformation : GiMode::Rotation;
+    UpresOptions otherOptions = up.options();
+    otherOptions.fieldMode = otherMode;
+    auto other = std::make_shared<const Upres>(groom.scalp, groom.guides, groom.dense, otherOptions);
     std::vector<EvalMethod> methods;
     auto addModel = [&](const fs::path& file, const std::string& label) {
         auto model = std::make_shared<SrModel>(SrModel::load(file));
-        methods.push_back({label, "sr", makeSrStage(model, up, g.threads)});
+        const bool otherField = model->config().field == giModeName(otherMode);
+        const Upres& on = otherField ? *other : up;
+        methods.push_back({label + (otherField ? std::string(" (") + giModeName(otherMode) + " field)" : ""), "sr",
+                           makeSrStage(model, on, g.threads), otherField ? other : nullptr});
     };
     addModel(a.output, "sr " + fs::path(a.output).stem().string() + " (this groom)");
     if (a.compare != "none") {
-        const fs::path other = a.compare == "default" ? defaultModelPath() : fs::path(a.compare);
+        const fs::path otherModel = a.compare == "default" ? defaultModelPath() : fs::path(a.compare);
         try {
-            addModel(other, "sr " + other.stem().string());
+            addModel(otherModel, "sr " + otherModel.stem().string());
         } catch (const ModelError& e) {
             progress.warn(std::string("--compare: ") + e.what() + "; not compared");
         }
     }
-    for (const char* n : {"field", "paper", "interp", "interp-ftl"}) methods.push_back({n, n, {}});
+    methods.push_back({std::string("field (") + giModeName(ownMode) + ")", "field", {}, nullptr});
+    methods.push_back({std::string("field (") + giModeName(otherMode) + ")", "field", {}, other});
+    for (const char* n : {"paper", "interp", "interp-ftl"}) methods.push_back({n, n, {}, nullptr});
     std::vector<PositionErrorAccumulator> acc = makeAccumulators(*ctx.groom, methods.size());
     std::vector<MethodResult> res;
     std::vector<double> ms(methods.size(), 0.0);
@@ -322,11 +338,22 @@ void reportHeldOut(const TrainArgs& a, const GlobalOptions& g, RunContext& ctx, 
     }
 }
 
-int runTrainScene(const TrainArgs& a, const GlobalOptions& g) {
+int runTrainScene(const TrainArgs& args, const GlobalOptions& g) {
     CliProgress progress(parseProgressMode(g.progress), g.quiet);
     progress.installSignalHandlers();
-    auto ctx = openScene(a.scene, g, progress, true, true, true);
+    auto ctx = openScene(args.scene, g, progress, true, true, true);
     const SceneDesc& desc = ctx->scene();
+    // The shipped model is a displacement-mode model: a groom in the other field mode cannot
+    // start from it, so it trains fresh weights (--size) unless --init says otherwise.
+    TrainArgs a = args;
+    if (a.init.empty() && !a.fromScratch) {
+        const std::string shipped = SrModel::load(defaultModelPath()).config().field;
+        if (shipped != desc.upres.field) {
+            a.fromScratch = true;
+            progress.info("the scene's upres.field is " + desc.upres.field + ", the shipped model's " + shipped +
+                          ": training from scratch (--size " + a.size + ")");
+        }
+    }
     const Upres& up = *ctx->groom->upres;
     SrDataset train, val;
     std::vector<SceneDesc> valScenes;

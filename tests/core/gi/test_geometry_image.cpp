@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Geometry images: deformation-mode and paper-mode encode/decode, grids and masks, sampling,
+// Geometry images: deformation-, rotation- and paper-mode encode/decode, grids and masks, sampling,
 // filling and upsampling, previews.
 #include <gtest/gtest.h>
 
@@ -72,6 +72,70 @@ TEST(Deformation, IsInvariantToRigidHeadMotion) {
         EXPECT_NEAR(d2[i + 1], 0, 1e-6);
         EXPECT_NEAR(d2[i + 2], 0.1, 1e-6);
     }
+}
+
+TEST(Rotation, RestPoseIsZeroAndRoundTripsUnderHeadMotion) {
+    BoundStrands b = groom();
+    for (float v : encodeRotation(b, b.rest, RigidTransform::identity())) ASSERT_NEAR(v, 0.0f, 1e-6);
+    RigidTransform head{Quatd::fromAxisAngle({1, 2, 3}, 0.7), {0.4, -1.5, 2}};
+    // A deformation that keeps segment lengths (rotation mode holds directions only): each
+    // strand bent about a random axis at every sample.
+    std::mt19937_64 rng(3);
+    std::uniform_real_distribution<double> U(-0.4, 0.4);
+    std::vector<Vec3f> x(b.rest.size());
+    for (size_t s = 0; s < b.count(); ++s) {
+        const uint32_t P = b.samples;
+        Quatd q;
+        Vec3d at(b.rest[s * P]);
+        x[s * P] = Vec3f(head.apply(at));
+        for (uint32_t j = 1; j < P; ++j) {
+            q = (Quatd::fromRotationVector({U(rng), U(rng), U(rng)}) * q).normalized();
+            at += q.rotate(Vec3d(b.rest[s * P + j]) - Vec3d(b.rest[s * P + j - 1]));
+            x[s * P + j] = Vec3f(head.apply(at));
+        }
+    }
+    const std::vector<float> d = encodeRotation(b, x, head);
+    std::vector<Vec3f> back = decodeField(GiMode::Rotation, b, d, head);
+    double worst = 0;
+    for (size_t i = 0; i < x.size(); ++i) worst = std::max(worst, distance(Vec3d(back[i]), Vec3d(x[i])));
+    EXPECT_LT(worst, 1e-5);
+    // Rigid head motion leaves the encoding unchanged.
+    std::vector<Vec3f> still(x.size());
+    for (size_t i = 0; i < x.size(); ++i) still[i] = Vec3f(head.inverse().apply(Vec3d(x[i])));
+    const std::vector<float> d0 = encodeRotation(b, still, RigidTransform::identity());
+    for (size_t i = 0; i < d.size(); ++i) ASSERT_NEAR(d[i], d0[i], 2e-5);
+}
+
+TEST(Rotation, AStrandSwungAsAWholeHasOneRotationAndDecodesOnOtherRestShapes) {
+    BoundStrands b = groom(20, 8);
+    const uint32_t P = b.samples;
+    // Every strand swung rigidly about its root by a rotation fixed in its root frame.
+    const Vec3d axisLocal = normalizedOr(Vec3d(1, 0.3, 0), Vec3d(1, 0, 0));
+    std::vector<Vec3f> x(b.rest.size());
+    for (size_t s = 0; s < b.count(); ++s) {
+        const Quatd q = Quatd::fromAxisAngle(b.frames[s].vectorToWorld(axisLocal), 0.6);
+        const Vec3d root(b.rest[s * P]);
+        for (uint32_t j = 0; j < P; ++j) x[s * P + j] = Vec3f(root + q.rotate(Vec3d(b.rest[s * P + j]) - root));
+    }
+    const std::vector<float> d = encodeRotation(b, x, RigidTransform::identity());
+    for (size_t s = 0; s < b.count(); ++s)
+        for (uint32_t j = 0; j < P; ++j) {
+            // The shortest arc of the first segment differs from the swing by a twist about it;
+            // the transported rotation is the same for every segment of a straight strand.
+            for (int k = 0; k < 3; ++k)
+                ASSERT_NEAR(d[(s * P + j) * 3 + size_t(k)], d[(s * P + 1) * 3 + size_t(k)], 1e-5) << s << " " << j;
+        }
+    // Decoded on its own rest shape, any strand keeps its segment lengths exactly.
+    std::vector<Vec3f> back = decodeField(GiMode::Rotation, b, d, RigidTransform::identity());
+    for (size_t s = 0; s < b.count(); ++s)
+        for (uint32_t j = 1; j < P; ++j)
+            ASSERT_NEAR(distance(Vec3d(back[s * P + j]), Vec3d(back[s * P + j - 1])),
+                        distance(Vec3d(b.rest[s * P + j]), Vec3d(b.rest[s * P + j - 1])), 1e-6);
+    EXPECT_THROW(decodeField(GiMode::Rotation, b, std::vector<float>(5), {}), ValueError);
+    EXPECT_THROW(encodeField(GiMode::Paper, b, x, {}), ValueError);
+    EXPECT_EQ(parseFieldMode("rotation"), GiMode::Rotation);
+    EXPECT_EQ(parseFieldMode("displacement"), GiMode::Deformation);
+    EXPECT_THROW(parseFieldMode("paper"), ValueError);
 }
 
 TEST(Deformation, BadInputIsAValueError) {

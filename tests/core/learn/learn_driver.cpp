@@ -2,13 +2,21 @@
 // Development driver of core/learn: `dataset` / `train` (the same code as `hairsr dataset` /
 // `hairsr train`, usable while the hairsr binary does not link) and
 // `eval SCENES DENSE MODEL...` (the table of docs/model.md; a model given as noguide:FILE runs
-// without the exact guide values at guide texels, atroot:FILE with GuideValues::AtRoot).
+// without the exact guide values at guide texels, atroot:FILE with GuideValues::AtRoot),
+// `diag SCENE MODEL [MOTIONS FRAMES SEED]` (where a model's field error goes on a scene's
+// held-out motions) and `modes SCENES DENSE` (the field modes' perfect and bilinear fields on
+// the benchmark scenes).
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 
 #include "core/base/error.h"
 #include "core/learn/evaluate.h"
+#include "core/learn/sr_features.h"
+#include "core/pipeline/dense_frames.h"
+#include "plugin/cli/cli_progress.h"
+#include "plugin/cli/run_context.h"
 #include "core/sr/sr_model.h"
 #include "plugin/cli/commands.h"
 
@@ -67,6 +75,132 @@ static int runEval(int scenes, int dense, const std::vector<std::string>& models
     return 0;
 }
 
+
+/// `diag SCENE MODEL [MOTIONS FRAMES SEED]`: where the SR field's error goes on a scene's
+/// held-out motions: field RMS against the least-squares target, and position error of the
+/// target ("oracle"), the network and bilinear, before and after the post-process.
+static int runDiag(const std::string& sceneFile, const std::string& modelFile, int motions, int frames, int seed) {
+    using namespace hairsr::cli;
+    GlobalOptions g;
+    g.threads = 1;
+    g.quiet = true;
+    CliProgress progress(parseProgressMode("none"), true);
+    auto ctx = openScene(sceneFile, g, progress, true, true, true);
+    const Upres& up = *ctx->groom->upres;
+    auto model = std::make_shared<SrModel>(SrModel::load(modelFile));
+    model->setThreads(1);
+    SuperResolve net = makeSrStage(model, up, 1, GuideValues::Texel);
+    SuperResolve netOff = makeSrStage(model, up, 1, GuideValues::Off);
+    const SrTargetBuilder tb(up);
+    const SrStaticFeatures feat = srStaticFeatures(up);
+    const size_t T = feat.support.size();
+    const char* names[] = {"oracle", "net", "net-off", "field"};
+    const int K = 4;
+    std::vector<PositionErrorAccumulator> raw = makeAccumulators(*ctx->groom, K), post = makeAccumulators(*ctx->groom, K);
+    double se[K] = {0}, n = 0;
+    const GeometryImage* current = nullptr;
+    int64_t angles[6] = {0};  // guide rotation angles in 30-degree bins (rotation mode)
+    SuperResolve passThrough([&](const GeometryImage&, const Upres&, const SrGuideFrame*) { return *current; });
+    for (const SceneDesc& sc : sceneWithMotions(ctx->scene(), DataSplit::Val, MotionRange::InRange, motions, frames, uint64_t(seed))) {
+        PairedFrames f = simulatePaired(sc, *ctx->groom, &ctx->colliders);
+        DenseFrames dense(sc, *ctx->groom, &ctx->colliders, DenseMethod::parse("sr"), passThrough);
+        for (size_t i = 1; i < f.frames(); ++i) {
+            const RigidTransform head = sc.headMotion.at(f.firstFrame + int(i));
+            const GeometryImage lr = up.lrDeformation(f.guides[i], head);
+            if (up.options().fieldMode == GiMode::Rotation) {
+                const std::vector<float> g = encodeField(GiMode::Rotation, up.guides(), f.guides[i], head);
+                for (size_t k = 0; k + 2 < g.size(); k += 3) {
+                    const double a = std::sqrt(double(g[k]) * g[k] + double(g[k + 1]) * g[k + 1] + double(g[k + 2]) * g[k + 2]);
+                    angles[std::min(5, int(a / (M_PI / 6)))]++;
+                }
+            }
+            SrGuideFrame gf;
+            gf.positions = &f.guides[i];
+            gf.head = head;
+            GeometryImage img[K] = {hrFieldImage(up, tb.target(f.dense[i], head)), net(lr, up, gf), netOff(lr, up, gf),
+                                    up.upsample(lr)};
+            for (int k = 0; k < K; ++k) {
+                for (size_t c = 0; c < size_t(img[0].channels); ++c)
+                    for (size_t t = 0; t < T; ++t)
+                        if (feat.support[t]) {
+                            const double d = img[k].data[c * T + t] - img[0].data[c * T + t];
+                            se[k] += d * d;
+                            if (k == 0) n += 1;
+                        }
+                raw[size_t(k)].add(up.fromField(img[k], f.guides[i], head), f.dense[i]);
+                current = &img[k];
+                post[size_t(k)].add(dense.make(f.firstFrame + int(i), f.guides[i], nullptr, nullptr), f.dense[i]);
+            }
+        }
+    }
+    if (up.options().fieldMode == GiMode::Rotation)
+        std::printf("guide rotation angles (samples) 0-30: %lld, 30-60: %lld, 60-90: %lld, 90-120: %lld, 120-150: %lld, "
+                    "150-180 degrees: %lld\n", (long long)angles[0], (long long)angles[1], (long long)angles[2],
+                    (long long)angles[3], (long long)angles[4], (long long)angles[5]);
+    const double mm = ctx->scene().metresPerUnit * 1e3;
+    std::printf("| field | RMS vs target (mm or mrad, x1000 of the field unit) | raw mean mm | raw p95 | post mean mm | post p95 |\n|---|---|---|---|---|---|\n");
+    for (int k = 0; k < K; ++k) {
+        const PositionError r = raw[size_t(k)].result(), p = post[size_t(k)].result();
+        std::printf("| %s | %.3f | %.3f | %.3f | %.3f | %.3f |\n", names[k], std::sqrt(se[k] / n) * mm, r.mean * mm,
+                    r.p95 * mm, p.mean * mm, p.p95 * mm);
+    }
+    return 0;
+}
+
+/// `modes SCENES DENSE`: on the benchmark scenes, the perfect (least-squares) field and the
+/// bilinear field in each field mode, after the post-process, next to interp-ftl: what each
+/// representation can reach and where the network starts.
+static int runModes(int scenes, int denseCount) {
+    ProceduralOptions o;
+    o.denseStrands = uint32_t(denseCount);
+    std::printf("| motions | scene | disp perfect | disp field | rot perfect | rot field | interp-ftl |\n|---|---|---|---|---|---|---|\n");
+    for (MotionRange r : {MotionRange::InRange, MotionRange::Edge, MotionRange::Beyond, MotionRange::Novel}) {
+        double sum[5] = {0};
+        for (int i = 0; i < scenes; ++i) {
+            const ProceduralSceneSpec spec = sampleSceneSpec(DataSplit::Bench, r, i, 1, o);
+            std::fprintf(stderr, "%s: length %.3f jitter %.2f bend %.2f curl %.3f turns %.1f wind %.1f\n", spec.name.c_str(),
+                         spec.groom.length, spec.groom.lengthJitter, spec.groom.bend, spec.groom.curl,
+                         spec.groom.curlTurns, length(spec.wind));
+            PreparedScene p = prepareProceduralScene(spec);
+            PairedFrames f = simulatePaired(p.scene.desc, p.groom, &p.colliders);
+            const Upres& disp = *p.groom.upres;
+            UpresOptions ropt = disp.options();
+            ropt.fieldMode = GiMode::Rotation;
+            const Upres rot(p.groom.scalp, p.groom.guides, p.groom.dense, ropt);
+            const GeometryImage* current = nullptr;
+            SuperResolve pass([&](const GeometryImage&, const Upres&, const SrGuideFrame*) { return *current; });
+            DenseFrames post(p.scene.desc, p.groom, &p.colliders, DenseMethod::parse("sr"), pass);
+            DenseFrames ftl(p.scene.desc, p.groom, &p.colliders, DenseMethod::parse("interp-ftl"));
+            std::vector<PositionErrorAccumulator> acc = makeAccumulators(p.groom, 5);
+            const SrTargetBuilder tbd(disp), tbr(rot);
+            for (size_t k = 1; k < f.frames(); ++k) {
+                const int frame = f.firstFrame + int(k);
+                const RigidTransform& h = f.heads[k];
+                const Upres* ups[2] = {&disp, &rot};
+                const SrTargetBuilder* tbs[2] = {&tbd, &tbr};
+                for (int m = 0; m < 2; ++m) {
+                    const Upres& up = *ups[m];
+                    GeometryImage t = hrFieldImage(up, tbs[m]->target(f.dense[k], h));
+                    acc[size_t(2 * m)].add(post.postProcessed(frame, up.fromField(t, f.guides[k], h)), f.dense[k]);
+                    acc[size_t(2 * m + 1)].add(post.postProcessed(frame, up.apply(UpresMethod::Field, f.guides[k], h)),
+                                               f.dense[k]);
+                }
+                acc[4].add(ftl.make(frame, f.guides[k]), f.dense[k]);
+            }
+            std::printf("| %s | %d |", motionRangeName(r), i);
+            for (int m = 0; m < 5; ++m) {
+                const double e = acc[size_t(m)].result().mean * 1e3;
+                sum[m] += e / scenes;
+                std::printf(" %.2f |", e);
+            }
+            std::printf("\n");
+            std::fflush(stdout);
+        }
+        std::printf("| %s | mean | %.2f | %.2f | %.2f | %.2f | %.2f |\n", motionRangeName(r), sum[0], sum[1], sum[2], sum[3], sum[4]);
+    }
+    return 0;
+}
+
 int main(int argc, char** argv) {
     using namespace hairsr::cli;
     if (argc > 1 && std::string(argv[1]) == "eval") {
@@ -74,6 +208,10 @@ int main(int argc, char** argv) {
         for (int i = 4; i < argc; ++i) models.push_back(argv[i]);
         return runEval(std::atoi(argv[2]), std::atoi(argv[3]), models);
     }
+    if (argc > 3 && std::string(argv[1]) == "modes") return runModes(std::atoi(argv[2]), std::atoi(argv[3]));
+    if (argc > 3 && std::string(argv[1]) == "diag")
+        return runDiag(argv[2], argv[3], argc > 4 ? std::atoi(argv[4]) : 2, argc > 5 ? std::atoi(argv[5]) : 24,
+                       argc > 6 ? std::atoi(argv[6]) : 1);
     CLI::App app{"learn driver"};
     app.require_subcommand(1);
     GlobalOptions g;

@@ -80,31 +80,42 @@ TEST(SrFeatures, ShapesAndClosedFormChannels) {
 
 TEST(SrFeatures, TargetFieldReproducesTheDenseSimulation) {
     const Fixture& x = fixture();
-    const Upres& up = *x.scene.groom.upres;
-    SrTargetBuilder tb(up);
-    PositionErrorAccumulator target = makeAccumulators(x.scene.groom, 1)[0];
-    PositionErrorAccumulator field = makeAccumulators(x.scene.groom, 1)[0];
-    for (size_t i = 1; i < x.frames.frames(); ++i) {
-        const RigidTransform& h = x.frames.heads[i];
-        GeometryImage img = hrFieldImage(up, tb.target(x.frames.dense[i], h));
-        std::vector<Vec3f> p = up.fromField(img, x.frames.guides[i], h);
-        lengthProjection(p, up.denseOffsets(), up.denseRestLengths());
-        target.add(p, x.frames.dense[i]);
-        std::vector<Vec3f> q = up.apply(UpresMethod::Field, x.frames.guides[i], h);
-        lengthProjection(q, up.denseOffsets(), up.denseRestLengths());
-        field.add(q, x.frames.dense[i]);
+    const GroomSetup& groom = x.scene.groom;
+    // The same groom in both field modes: the fixture's (displacement, the default) and rotation.
+    ASSERT_EQ(groom.upres->options().fieldMode, GiMode::Deformation);
+    UpresOptions rotOptions = groom.upres->options();
+    rotOptions.fieldMode = GiMode::Rotation;
+    const Upres rot(groom.scalp, groom.guides, groom.dense, rotOptions);
+    PositionError target[2], field[2];
+    for (int m = 0; m < 2; ++m) {
+        const Upres& up = m == 0 ? rot : *groom.upres;
+        SrTargetBuilder tb(up);
+        PositionErrorAccumulator t = makeAccumulators(groom, 1)[0], f = makeAccumulators(groom, 1)[0];
+        for (size_t i = 1; i < x.frames.frames(); ++i) {
+            const RigidTransform& h = x.frames.heads[i];
+            std::vector<Vec3f> p = up.fromField(hrFieldImage(up, tb.target(x.frames.dense[i], h)), x.frames.guides[i], h);
+            lengthProjection(p, up.denseOffsets(), up.denseRestLengths());
+            t.add(p, x.frames.dense[i]);
+            std::vector<Vec3f> q = up.apply(UpresMethod::Field, x.frames.guides[i], h);
+            lengthProjection(q, up.denseOffsets(), up.denseRestLengths());
+            f.add(q, x.frames.dense[i]);
+        }
+        target[m] = t.result();
+        field[m] = f.result();
+        std::printf("%s: perfect field mean %.3f mm (%.2f%% of length), p95 %.3f mm; bilinear field mean %.3f mm\n",
+                    m == 0 ? "rotation" : "displacement", target[m].mean * 1e3, target[m].meanPercent,
+                    target[m].p95 * 1e3, field[m].mean * 1e3);
     }
-    const PositionError et = target.result(), ef = field.result();
-    std::printf("perfect-field error: mean %.3f mm (%.2f%% of length), p95 %.3f mm; bilinear field: mean %.3f mm\n",
-                et.mean * 1e3, et.meanPercent, et.p95 * 1e3, ef.mean * 1e3);
-    EXPECT_GT(et.samples, 0);
-    EXPECT_GT(ef.mean, 1e-4);          // the motion really deforms the hair
-    // The HR representation (with the length projection) halves the bilinear baseline's error;
-    // what remains is per-strand variation a root-sampled field cannot hold.
-    EXPECT_LT(et.mean, 0.6 * ef.mean);
-    // Measured 1.98% (4.95 mm) with the substep-converging solver (1.19% before it: the old
-    // solver's over-stiff shape kept neighbouring strands more alike).
-    EXPECT_LT(et.meanPercent, 2.5);
+    EXPECT_GT(target[0].samples, 0);
+    EXPECT_GT(field[1].mean, 1e-4);  // the motion really deforms the hair
+    // In both modes the HR representation (with the length projection) halves the bilinear
+    // baseline's error; what remains is per-strand variation a root-sampled field cannot hold.
+    // Which mode is closer depends on the groom (docs/model.md): on this straight one they are
+    // within 5% (measured rotation 5.15 mm, displacement 4.95 mm, 1.98% of length).
+    for (int m = 0; m < 2; ++m) {
+        EXPECT_LT(target[m].mean, 0.6 * field[m].mean) << m;
+        EXPECT_LT(target[m].meanPercent, 2.5) << m;
+    }
 }
 
 TEST(SrFeatures, RigidMotionGivesAZeroTarget) {
@@ -224,7 +235,7 @@ TEST(SrFeatures, GuideTexelsTakeTheExactGuideValues) {
     gf.positions = &guides;
     gf.head = x.frames.heads[frame];
     GeometryImage lr = up.lrDeformation(guides, gf.head);
-    const std::vector<float> exact = encodeDeformation(G, guides, gf.head);
+    const std::vector<float> exact = encodeField(up.options().fieldMode, G, guides, gf.head);
     const int C = lr.channels;
     auto checkStage = [&](const SuperResolve& sr, const char* what) {
         GeometryImage plain = sr(lr, up), withGuides = sr(lr, up, gf);
@@ -308,4 +319,33 @@ TEST(SrFeatures, DenseFramesPassTheFramesGuidesToTheSrStage) {
     std::vector<Vec3f> dense = frames.make(frame, guides);
     EXPECT_EQ(calls, 1);
     EXPECT_EQ(dense.size(), up.dense().rest.size());
+}
+
+TEST(SrFeatures, DenseFramesCanUseTheGroomInTheOtherFieldMode) {
+    const Fixture& x = fixture();
+    const GroomSetup& groom = x.scene.groom;
+    UpresOptions o = groom.upres->options();
+    o.fieldMode = GiMode::Rotation;
+    auto rot = std::make_shared<const Upres>(groom.scalp, groom.guides, groom.dense, o);
+    const int frame = 5;
+    const std::vector<Vec3f>& guides = x.frames.guides[size_t(frame - x.frames.firstFrame)];
+    const RigidTransform head = x.scene.scene.desc.headMotion.at(frame);
+    DenseFrames own(x.scene.scene.desc, groom, nullptr, DenseMethod::parse("field"));
+    DenseFrames other(x.scene.scene.desc, groom, nullptr, DenseMethod::parse("field"));
+    other.setUpres(rot.get());
+    std::vector<Vec3f> expected = rot->apply(UpresMethod::Field, guides, head);
+    lengthProjection(expected, rot->denseOffsets(), rot->denseRestLengths());
+    EXPECT_EQ(other.make(frame, guides), expected);
+    EXPECT_NE(own.make(frame, guides), expected);
+    // The evaluation runs a method on the Upres object it names.
+    std::vector<EvalMethod> m = {{"own", "field", {}, nullptr}, {"rotation", "field", {}, rot}};
+    std::vector<MethodResult> r = evaluateMethods(x.scene.scene.desc, groom, nullptr, x.frames, m);
+    ASSERT_EQ(r.size(), 2u);
+    EXPECT_NE(r[0].error.mean, r[1].error.mean);
+    // An Upres object of other strands (the guides as the dense set) does not fit.
+    const Upres guidesOnly(groom.scalp, groom.guides, groom.guides, o);
+    ASSERT_NE(guidesOnly.denseCount(), groom.upres->denseCount());
+    EXPECT_THROW(other.setUpres(&guidesOnly), ValueError);
+    other.setUpres(nullptr);  // back to the groom's own
+    EXPECT_EQ(other.make(frame, guides), own.make(frame, guides));
 }

@@ -81,10 +81,23 @@ TEST(SrDataset, Hdf5RoundTripIsExact) {
     g.guideMask[7] = 1;
     g.guideValues[7] = 0.25f;
     ds.append(g);
+    EXPECT_EQ(ds.field(), "displacement");  // the default, and what files without the field read as
+    ds.setField("displacement");
+    EXPECT_THROW(ds.setField("rotation"), ValueError);  // samples of one field only
+    EXPECT_THROW(ds.setField("paper"), ValueError);
     const std::string f = tempPath("dataset.h5");
     ds.save(f);
     SrDataset r = SrDataset::load(f);
     ASSERT_EQ(r.size(), 4u);
+    EXPECT_EQ(r.field(), "displacement");
+    EXPECT_EQ(r.shapeConfig().field, "displacement");
+    {
+        SrDataset rot;
+        rot.setField("rotation");
+        rot.append(syntheticSample(31, 4, 6, 4));
+        rot.save(f);
+        EXPECT_EQ(SrDataset::load(f).field(), "rotation");
+    }
     for (size_t i = 0; i < 4; ++i) {
         EXPECT_EQ(r.get(i).lr, ds.get(i).lr);
         EXPECT_EQ(r.get(i).stat, ds.get(i).stat);

@@ -180,6 +180,26 @@ TEST(SrModel, ConfigMismatchIsAModelErrorThatSaysWhatDiffers) {
     m.save(f);
     SrConfig want = c;
     EXPECT_NO_THROW(SrModel::load(f, want));
+    // The field mode: a model of one mode never serves data of the other.
+    {
+        SrConfig rot = c;
+        rot.field = "rotation";
+        const std::string fr = tempPath("mismatch_rot.hsrm");
+        SrModel::create(rot).save(fr);
+        EXPECT_EQ(SrModel::load(fr).config().field, "rotation");
+        SrConfig disp = want;
+        disp.field = "displacement";
+        try {
+            SrModel::load(fr, disp);
+            FAIL() << "no ModelError";
+        } catch (const ModelError& e) {
+            EXPECT_NE(std::string(e.what()).find("field: model rotation, data displacement"), std::string::npos)
+                << e.what();
+        }
+        std::filesystem::remove(fr);
+        rot.field = "twist";
+        EXPECT_THROW(rot.validate(), ValueError);
+    }
     want.channels = 9;
     want.factor = 4;
     try {

@@ -100,6 +100,16 @@ TEST(SceneFile, WrongTypesAndValues) {
     EXPECT_NE(m.find("colliders[0].type"), std::string::npos) << m;
     m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"colliders":[{"type":"sphere","center":[0,0],"radius":1}]})");
     EXPECT_NE(m.find("colliders[0].center: expected an array of 3 numbers"), std::string::npos) << m;
+    m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"upres":{"field":"twist"}})");
+    EXPECT_NE(m.find("upres.field: must be \"rotation\" or \"displacement\""), std::string::npos) << m;
+}
+
+TEST(SceneFile, UpresFieldModeDefaultsToDisplacementAndRoundTrips) {
+    SceneDesc s = parseScene(R"({"hairsr_scene":1,"groom":{"file":"g.hair"}})", "/scenes/a.json");
+    EXPECT_EQ(s.upres.field, "displacement");
+    s = parseScene(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"upres":{"field":"rotation"}})", "/scenes/a.json");
+    EXPECT_EQ(s.upres.field, "rotation");
+    EXPECT_EQ(parseScene(sceneToJson(s, "/scenes"), "/scenes/a.json").upres.field, "rotation");
 }
 
 TEST(SceneFile, VersionAndRequiredFields) {
