@@ -4,7 +4,8 @@
 // `eval SCENES DENSE MODEL...` (the table of docs/model.md; a model given as noguide:FILE runs
 // without the exact guide values at guide texels, atroot:FILE with GuideValues::AtRoot),
 // `diag SCENE MODEL [MOTIONS FRAMES SEED]` (where a model's field error goes on a scene's
-// held-out motions) and `modes SCENES DENSE` (the field modes' perfect and bilinear fields on
+// held-out motions), `groom SCENE COUNT FRAMES MODEL...` (groom-trained models under the benchmark
+// motion ranges) and `modes SCENES DENSE` (the field modes' perfect and bilinear fields on
 // the benchmark scenes).
 #include <cmath>
 #include <cstdio>
@@ -201,12 +202,65 @@ static int runModes(int scenes, int denseCount) {
     return 0;
 }
 
+/// `groom SCENE COUNT FRAMES MODEL...`: a groom-trained model on its groom under the benchmark
+/// motions (in range, edge, beyond, novel; COUNT motions x FRAMES frames each, disjoint from the
+/// training motions), next to the other models (each on the groom in its own field mode), the
+/// field in both modes, paper, interp and interp-ftl.
+static int runGroom(const std::string& sceneFile, int count, int frames, const std::vector<std::string>& models) {
+    using namespace hairsr::cli;
+    GlobalOptions g;
+    g.threads = 1;
+    g.quiet = true;
+    CliProgress progress(parseProgressMode("none"), true);
+    auto ctx = openScene(sceneFile, g, progress, true, true, true);
+    const GroomSetup& groom = *ctx->groom;
+    const Upres& up = *groom.upres;
+    const GiMode own = up.options().fieldMode, otherMode = own == GiMode::Rotation ? GiMode::Deformation : GiMode::Rotation;
+    UpresOptions oo = up.options();
+    oo.fieldMode = otherMode;
+    auto other = std::make_shared<const Upres>(groom.scalp, groom.guides, groom.dense, oo);
+    std::vector<EvalMethod> m;
+    for (const std::string& file : models) {
+        auto model = std::make_shared<SrModel>(SrModel::load(file));
+        model->setThreads(1);
+        const bool o = model->config().field == giModeName(otherMode);
+        m.push_back({"sr " + std::filesystem::path(file).stem().string() + " (" + model->config().field + ")", "sr",
+                     makeSrStage(model, o ? *other : up, 1), o ? other : nullptr});
+    }
+    m.push_back({std::string("field (") + giModeName(own) + ")", "field", {}, nullptr});
+    m.push_back({std::string("field (") + giModeName(otherMode) + ")", "field", {}, other});
+    for (const char* n : {"paper", "interp", "interp-ftl"}) m.push_back({n, n, {}, nullptr});
+    const double mm = ctx->scene().metresPerUnit * 1e3;
+    std::printf("| motions | method | mean mm | p95 mm | mean %% len | p95 %% len | ms/frame |\n|---|---|---|---|---|---|---|\n");
+    for (MotionRange r : {MotionRange::InRange, MotionRange::Edge, MotionRange::Beyond, MotionRange::Novel}) {
+        std::vector<PositionErrorAccumulator> acc = makeAccumulators(groom, m.size());
+        std::vector<double> ms(m.size(), 0.0);
+        std::vector<MethodResult> res;
+        const std::vector<SceneDesc> scenes = sceneWithMotions(ctx->scene(), DataSplit::Bench, r, count, frames, 1);
+        for (const SceneDesc& sc : scenes) {
+            PairedFrames f = simulatePaired(sc, groom, &ctx->colliders);
+            res = evaluateMethods(sc, groom, &ctx->colliders, f, m, &acc);
+            for (size_t k = 0; k < res.size(); ++k) ms[k] += res[k].msPerFrame / double(scenes.size());
+        }
+        for (size_t k = 0; k < res.size(); ++k)
+            std::printf("| %s | %s | %.2f | %.2f | %.2f | %.2f | %.1f |\n", motionRangeName(r), res[k].label.c_str(),
+                        res[k].error.mean * mm, res[k].error.p95 * mm, res[k].error.meanPercent, res[k].error.p95Percent,
+                        ms[k]);
+        std::fflush(stdout);
+    }
+    return 0;
+}
+
 int main(int argc, char** argv) {
     using namespace hairsr::cli;
     if (argc > 1 && std::string(argv[1]) == "eval") {
         std::vector<std::string> models;
         for (int i = 4; i < argc; ++i) models.push_back(argv[i]);
         return runEval(std::atoi(argv[2]), std::atoi(argv[3]), models);
+    }
+    if (argc > 5 && std::string(argv[1]) == "groom") {
+        std::vector<std::string> models(argv + 5, argv + argc);
+        return runGroom(argv[2], std::atoi(argv[3]), std::atoi(argv[4]), models);
     }
     if (argc > 3 && std::string(argv[1]) == "modes") return runModes(std::atoi(argv[2]), std::atoi(argv[3]));
     if (argc > 3 && std::string(argv[1]) == "diag")
