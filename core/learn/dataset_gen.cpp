@@ -120,7 +120,8 @@ std::vector<SceneDesc> sceneWithMotions(const SceneDesc& scene, DataSplit split,
         SceneDesc d = scene;
         d.frameStart = 1;
         d.frameEnd = frames;
-        const MotionSpec m = sampleMotion(split, range, seed * 7919u + uint64_t(split) * 104729u + uint64_t(i));
+        const uint64_t ms = seed * 7919u + uint64_t(split) * 104729u + uint64_t(i);
+        const MotionSpec m = split == DataSplit::Bench ? sampleMotion(split, range, ms) : sampleMotionUpTo(split, range, ms);
         RigidMotion motion = makeMotion(m, d.frameStart, d.frameEnd, d.fps, pivot);
         if (scene.metresPerUnit != 1.0) {  // the motion's translations are metres
             std::vector<RigidKey> keys = motion.keys();

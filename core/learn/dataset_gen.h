@@ -66,6 +66,8 @@ SrDataset generateDataset(const DatasetOptions& options, Progress* progress = nu
 
 /// A user's scene under procedural motions of `split` / `range`: `count` copies of `scene`
 /// with the head motion replaced (pivot: the scene's own head-motion pivot), `frames` each.
+/// For the train and val splits `range` widens the motions up to that range (sampleMotionUpTo);
+/// for the bench split it picks the range (sampleMotion).
 std::vector<SceneDesc> sceneWithMotions(const SceneDesc& scene, DataSplit split, MotionRange range, int count,
                                         int frames, uint64_t seed);
 

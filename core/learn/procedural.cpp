@@ -97,6 +97,19 @@ MotionSpec sampleMotion(DataSplit split, MotionRange range, uint64_t seed) {
     return m;
 }
 
+MotionSpec sampleMotionUpTo(DataSplit split, MotionRange upTo, uint64_t seed) {
+    if (split == DataSplit::Bench) throw ValueError("motions: the benchmark split's ranges are fixed");
+    if (upTo == MotionRange::Novel) throw ValueError("motions: \"novel\" is a motion kind, not a range to train up to");
+    MotionSpec m = sampleMotion(split, MotionRange::InRange, seed);
+    if (upTo == MotionRange::InRange) return m;
+    // Stretch the in-range draw onto the wider interval (the same draw order, so the motion
+    // kinds and phases are those of the in-range motion with this seed).
+    const double ampHi = upTo == MotionRange::Edge ? 1.0 : 1.5, speedHi = upTo == MotionRange::Edge ? 1.25 : 1.6;
+    m.amplitude = 0.2 + (m.amplitude - 0.2) / 0.6 * (ampHi - 0.2);
+    m.speed = 0.6 + (m.speed - 0.6) / 0.4 * (speedHi - 0.6);
+    return m;
+}
+
 ProceduralSceneSpec sampleSceneSpec(DataSplit split, MotionRange range, int index, uint64_t seed,
                                     const ProceduralOptions& o) {
     o.validate();

@@ -95,6 +95,12 @@ ProceduralSceneSpec sampleSceneSpec(DataSplit split, MotionRange range, int inde
                                     const ProceduralOptions& options);
 /// A motion of the split's family (used to give a user's groom training motions).
 MotionSpec sampleMotion(DataSplit split, MotionRange range, uint64_t seed);
+/// A train or val motion whose amplitude and speed span the training range *up to* `upTo`'s
+/// upper bounds (in: amplitude 0.2-0.8, speed 0.6-1.0; edge: up to 1.0 / 1.25; beyond: up to
+/// 1.5 / 1.6): wider training motions for one groom (`hairsr train --scene --motion-range`).
+/// `upTo` = InRange gives exactly sampleMotion(split, InRange, seed). ValueError for Novel
+/// (a motion kind, not a range) and for the Bench split (its ranges are fixed).
+MotionSpec sampleMotionUpTo(DataSplit split, MotionRange upTo, uint64_t seed);
 
 /// Head centre of every procedural scene (m) and the pivot of its rotations (the neck).
 constexpr double kHeadCentreY = 1.6;

@@ -30,6 +30,7 @@ namespace {
 
 struct TrainArgs {
     std::string data, val, scene, size = "default", output, from, init, lossCsv, checkpoint, schedule = "cosine", plot;
+    std::string motionRange = "in";  ///< --scene: train and validate on motions up to this range
     std::vector<std::string> plotAlso;
     std::string compare = "default";
     double plotBaselineMm = 0;
@@ -359,7 +360,7 @@ int runTrainScene(const TrainArgs& args, const GlobalOptions& g) {
     std::vector<SceneDesc> valScenes;
     std::vector<PairedFrames> valFrames;
     auto collect = [&](DataSplit split, int count, SrDataset& out) {
-        std::vector<SceneDesc> scenes = sceneWithMotions(desc, split, MotionRange::InRange, count, a.frames, a.seed);
+        std::vector<SceneDesc> scenes = sceneWithMotions(desc, split, parseMotionRange(a.motionRange), count, a.frames, a.seed);
         for (size_t i = 0; i < scenes.size(); ++i) {
             PairedFrames f = simulatePaired(scenes[i], *ctx->groom, &ctx->colliders, &progress);
             appendSamples(up, f, out);
@@ -379,7 +380,8 @@ int runTrainScene(const TrainArgs& args, const GlobalOptions& g) {
     const fs::path init = initModel(a);
     c.name = (init.empty() ? std::string("trained") : "fine-tuned from " + init.filename().string()) + " on " +
              fs::path(a.scene).filename().string() + "'s groom (" + std::to_string(a.motions) +
-             " procedural motions x " + std::to_string(a.frames) + " frames)";
+             " procedural motions" + (a.motionRange == "in" ? std::string() : " up to the " + a.motionRange + " range") +
+             " x " + std::to_string(a.frames) + " frames)";
     TrainOptions o;
     applyTrainOptions(a, g, o, 400);
     TrainReport r;
@@ -449,6 +451,10 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--plot-baseline", a->plotBaselineMm, "with --plot: the bilinear validation RMS line, mm "
                                                           "(default: this run's)")->check(CLI::PositiveNumber);
     cmd->add_option("--motions", a->motions, "--scene: training motions")->check(CLI::Range(1, 10000));
+    cmd->add_option("--motion-range", a->motionRange, "--scene: train and validate on motions up to this range of "
+                    "amplitude and speed: in (the procedural training range), edge or beyond (wider, for fast shots)")
+        ->check(CLI::IsMember({"in", "edge", "beyond"}))
+        ->capture_default_str();
     cmd->add_option("--val-motions", a->valMotions, "--scene: held-out validation motions")->check(CLI::Range(0, 10000));
     cmd->add_option("--frames", a->frames, "--scene: frames per motion")->check(CLI::Range(2, 100000));
     cmd->add_option("--compare", a->compare, "--scene: also evaluate this model on the held-out motions "

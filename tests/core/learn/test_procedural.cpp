@@ -2,6 +2,7 @@
 // The procedural scene family: determinism, the explicit split, motions, bad input.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/base/error.h"
@@ -64,6 +65,33 @@ TEST(Procedural, MotionRangesAreWhatTheSplitSays) {
         MotionSpec n = sampleMotion(DataSplit::Bench, MotionRange::Novel, s);
         EXPECT_TRUE(n.kind == MotionKind::Turn || n.kind == MotionKind::Jump);
     }
+}
+
+TEST(Procedural, TrainingMotionsCanBeWidenedUpToARange) {
+    double maxAmp = 0, maxSpeed = 0;
+    for (uint64_t s = 0; s < 200; ++s) {
+        const MotionSpec in = sampleMotion(DataSplit::Train, MotionRange::InRange, s);
+        const MotionSpec same = sampleMotionUpTo(DataSplit::Train, MotionRange::InRange, s);
+        EXPECT_EQ(same.kind, in.kind);
+        EXPECT_EQ(same.amplitude, in.amplitude);  // "in" is exactly the in-range family
+        EXPECT_EQ(same.speed, in.speed);
+        const MotionSpec wide = sampleMotionUpTo(DataSplit::Train, MotionRange::Beyond, s);
+        EXPECT_EQ(wide.kind, in.kind);
+        EXPECT_EQ(wide.seed, in.seed);
+        EXPECT_GE(wide.amplitude, 0.2 - 1e-12);
+        EXPECT_LE(wide.amplitude, 1.5 + 1e-12);
+        EXPECT_GE(wide.amplitude, in.amplitude);
+        EXPECT_LE(wide.speed, 1.6 + 1e-12);
+        const MotionSpec edge = sampleMotionUpTo(DataSplit::Val, MotionRange::Edge, s);
+        EXPECT_LE(edge.amplitude, 1.0 + 1e-12);
+        EXPECT_LE(edge.speed, 1.25 + 1e-12);
+        maxAmp = std::max(maxAmp, wide.amplitude);
+        maxSpeed = std::max(maxSpeed, wide.speed);
+    }
+    EXPECT_GT(maxAmp, 1.3);  // the widened draws do reach the beyond range
+    EXPECT_GT(maxSpeed, 1.4);
+    EXPECT_THROW(sampleMotionUpTo(DataSplit::Bench, MotionRange::Edge, 1), ValueError);
+    EXPECT_THROW(sampleMotionUpTo(DataSplit::Train, MotionRange::Novel, 1), ValueError);
 }
 
 TEST(Procedural, MotionsStartAtRestAndScaleWithAmplitude) {
