@@ -77,16 +77,20 @@ static int runEval(int scenes, int dense, const std::vector<std::string>& models
 }
 
 
+/// A scene file opened as the CLI opens it (colliders, groom, Upres), one thread, quiet.
+static std::unique_ptr<cli::RunContext> openDevScene(const std::string& sceneFile) {
+    cli::GlobalOptions g;
+    g.threads = 1;
+    g.quiet = true;
+    cli::CliProgress progress(cli::parseProgressMode("none"), true);
+    return cli::openScene(sceneFile, g, progress, true, true, true);
+}
+
 /// `diag SCENE MODEL [MOTIONS FRAMES SEED]`: where the SR field's error goes on a scene's
 /// held-out motions: field RMS against the least-squares target, and position error of the
 /// target ("oracle"), the network and bilinear, before and after the post-process.
 static int runDiag(const std::string& sceneFile, const std::string& modelFile, int motions, int frames, int seed) {
-    using namespace hairsr::cli;
-    GlobalOptions g;
-    g.threads = 1;
-    g.quiet = true;
-    CliProgress progress(parseProgressMode("none"), true);
-    auto ctx = openScene(sceneFile, g, progress, true, true, true);
+    auto ctx = openDevScene(sceneFile);
     const Upres& up = *ctx->groom->upres;
     auto model = std::make_shared<SrModel>(SrModel::load(modelFile));
     model->setThreads(1);
@@ -207,12 +211,7 @@ static int runModes(int scenes, int denseCount) {
 /// training motions), next to the other models (each on the groom in its own field mode), the
 /// field in both modes, paper, interp and interp-ftl.
 static int runGroom(const std::string& sceneFile, int count, int frames, const std::vector<std::string>& models) {
-    using namespace hairsr::cli;
-    GlobalOptions g;
-    g.threads = 1;
-    g.quiet = true;
-    CliProgress progress(parseProgressMode("none"), true);
-    auto ctx = openScene(sceneFile, g, progress, true, true, true);
+    auto ctx = openDevScene(sceneFile);
     const GroomSetup& groom = *ctx->groom;
     const Upres& up = *groom.upres;
     const GiMode own = up.options().fieldMode, otherMode = own == GiMode::Rotation ? GiMode::Deformation : GiMode::Rotation;

@@ -30,6 +30,13 @@ fs::path freshDir(const std::string& name) {
     fs::create_directories(d);
     return d;
 }
+
+/// A cache writer of 3 curves x 4 points into `file`, for the writer-thread tests.
+CurveCacheWriter smallCache(const fs::path& file) {
+    CurveCacheOptions opt;
+    opt.dateWritten = "test";
+    return CurveCacheWriter(file, std::vector<int32_t>(3, 4), {}, opt);
+}
 }  // namespace
 
 TEST(FrameWriterThread, WritesEveryFrameInOrder) {
@@ -133,11 +140,8 @@ TEST(FrameWriterThread, DestroyedUnfinishedStopsWithoutWritingTheRest) {
 TEST(FrameWriterThread, WriterErrorLeavesNoCacheBehind) {
     const fs::path dir = freshDir("error");
     const fs::path out = dir / "dense.abc";
-    std::vector<int32_t> counts(3, 4);
-    CurveCacheOptions opt;
-    opt.dateWritten = "test";
     try {
-        CurveCacheWriter cache(out, counts, {}, opt);
+        CurveCacheWriter cache = smallCache(out);
         int n = 0;
         FrameWriterThread w([&](const FrameWriterThread::Frame& f) {
             if (++n == 3) throw IoError("simulated write failure");
@@ -157,11 +161,8 @@ TEST(FrameWriterThread, WriterErrorLeavesNoCacheBehind) {
 TEST(FrameWriterThread, ThroughTheCacheWriterTheFileReadsBack) {
     const fs::path dir = freshDir("ok");
     const fs::path out = dir / "dense.abc";
-    std::vector<int32_t> counts(3, 4);
-    CurveCacheOptions opt;
-    opt.dateWritten = "test";
     {
-        CurveCacheWriter cache(out, counts, {}, opt);
+        CurveCacheWriter cache = smallCache(out);
         FrameWriterThread w([&](const FrameWriterThread::Frame& f) { cache.writeFrame(f.positions.data(), nullptr); });
         for (int i = 0; i < 5; ++i) w.push(frameOf(float(i), 12));
         w.finish();
