@@ -180,6 +180,13 @@ SrConfig srShapeConfig(const SrStaticFeatures& f) {
     return c;
 }
 
+void setSrLengthUnits(SrConfig& c) {
+    c.unitChannel = kSrRestLengthChannel;
+    c.lengthChannels.clear();
+    for (int k = 0; k < 12; ++k) c.lengthChannels.push_back(k);
+    c.lengthChannels.push_back(13);
+}
+
 SrSample srSample(const SrStaticFeatures& f, const GeometryImage& lr) {
     if (lr.width != f.lrW || lr.height != f.lrH || lr.channels != f.channels || lr.mode != f.fieldMode)
         throw ValueError("SR features: the LR image is a " + std::string(giModeName(lr.mode)) + " image " +

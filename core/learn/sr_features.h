@@ -76,6 +76,13 @@ SrStaticFeatures srStaticFeatures(const Upres& up);
 /// The model-shape config of these features (channels, static channels, factor, LR grid).
 SrConfig srShapeConfig(const SrStaticFeatures& f);
 
+/// Static channel of the strand's rest length, the unit of SrConfig's length units.
+constexpr int kSrRestLengthChannel = 12;
+/// Sets `c` to work in length units of the strand's rest length (SrConfig::unitChannel): the
+/// rest-shape differences (channels 0..11) and the length difference (13) are divided by it,
+/// the rest length itself stays in metres (gravity and stiffness act on absolute lengths).
+void setSrLengthUnits(SrConfig& c);
+
 /// One inference sample from an LR deformation image (Upres::lrDeformation output), without
 /// guide values.
 SrSample srSample(const SrStaticFeatures& f, const GeometryImage& lr);

@@ -59,6 +59,38 @@ void SrConfig::validate() const {
     checkNorm("scale", scale, channels, true);
     checkNorm("staticMean", staticMean, staticChannels, false);
     checkNorm("staticScale", staticScale, staticChannels, true);
+    if (unitChannel < -1 || unitChannel >= staticChannels)
+        throw ValueError("SrConfig.unitChannel = " + std::to_string(unitChannel) + " must be -1 (off) or a static channel in [0, " +
+                         std::to_string(staticChannels - 1) + "]");
+    if (!lengthChannels.empty() && unitChannel < 0)
+        throw ValueError("SrConfig.lengthChannels are set but unitChannel is -1: length units need a unit channel");
+    std::vector<bool> seen(size_t(std::max(staticChannels, 0)), false);
+    for (int c : lengthChannels) {
+        if (c < 0 || c >= staticChannels || c == unitChannel || seen[size_t(c)])
+            throw ValueError("SrConfig.lengthChannels holds " + std::to_string(c) +
+                             ": each must be a static channel in [0, " + std::to_string(staticChannels - 1) +
+                             "], listed once, other than unitChannel " + std::to_string(unitChannel));
+        seen[size_t(c)] = true;
+    }
+}
+
+void srUnitMaps(const SrConfig& config, const SrSample& s, std::vector<float>& hrUnit,
+                std::vector<float>& lrUnit) {
+    hrUnit.clear();
+    lrUnit.clear();
+    if (!config.lengthUnits()) return;
+    if (config.unitChannel >= s.staticChannels)
+        throw ValueError("SR length units: unit channel " + std::to_string(config.unitChannel) + " but the sample has " +
+                         std::to_string(s.staticChannels) + " static channels");
+    const int H = s.hrH(), W = s.hrW(), f = s.factor;
+    const size_t hw = size_t(H) * W;
+    hrUnit.assign(s.stat.begin() + ptrdiff_t(config.unitChannel * hw),
+                  s.stat.begin() + ptrdiff_t((config.unitChannel + 1) * hw));
+    for (float& v : hrUnit) v = std::max(v, kSrMinUnitLength);
+    lrUnit.assign(size_t(s.h) * s.w, 0.0f);
+    for (int i = 0; i < H; ++i)
+        for (int j = 0; j < W; ++j) lrUnit[size_t(i / f) * s.w + j / f] += hrUnit[size_t(i) * W + j];
+    for (float& v : lrUnit) v /= float(f * f);
 }
 
 SrConfig SrConfig::preset(const std::string& size) {
@@ -124,6 +156,8 @@ std::string SrConfig::toJson() const {
     j["static_mean"] = staticMean;
     j["static_scale"] = staticScale;
     j["zero_init_last"] = zeroInitLast;
+    j["unit_channel"] = unitChannel;
+    j["length_channels"] = lengthChannels;
     j["trained_steps"] = trainedSteps;
     j["weights_step"] = weightsStep;
     return j.dump();
@@ -162,6 +196,8 @@ SrConfig SrConfig::fromJson(const std::string& text, const std::string& where) {
         c.trainedSteps = j.value("trained_steps", 0);
         c.field = j.value("field", std::string("displacement"));
         c.weightsStep = j.value("weights_step", 0);
+        c.unitChannel = j.value("unit_channel", -1);
+        c.lengthChannels = j.value("length_channels", std::vector<int>());
     } catch (const nlohmann::json::exception& e) {
         throw FormatError(where + ": model config: " + e.what());
     }

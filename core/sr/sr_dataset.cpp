@@ -58,10 +58,19 @@ void SrDataset::computeNormalisation(SrConfig& config) const {
     const size_t lrN = size_t(h()) * w(), hrN = size_t(h()) * w() * factor() * factor();
     std::vector<double> sum(C, 0), sum2(C, 0), cnt(C, 0);
     std::vector<double> ssum(S, 0), ssum2(S, 0);
+    // In length units (SrConfig::unitChannel) the network sees lengths divided by the local
+    // unit, so the normalisation is of those values.
+    const bool units = config.deformationInLengthUnits();
+    std::vector<bool> isLength(size_t(S), false);
+    for (int c : config.lengthChannels)
+        if (c >= 0 && c < S) isLength[size_t(c)] = true;
+    std::vector<float> hrUnit, lrUnit;
     for (const SrSample& s : mSamples) {
+        srUnitMaps(config, s, hrUnit, lrUnit);
         for (int c = 0; c < C; ++c) {
             for (size_t k = 0; k < lrN; ++k) {
                 double v = s.lr[c * lrN + k];
+                if (units) v /= lrUnit[k];
                 sum[c] += v;
                 sum2[c] += v * v;
             }
@@ -69,6 +78,7 @@ void SrDataset::computeNormalisation(SrConfig& config) const {
             for (size_t k = 0; k < hrN; ++k) {
                 if (s.mask[k] < 0.5f) continue;
                 double v = s.hr[c * hrN + k];
+                if (units) v /= hrUnit[k];
                 sum[c] += v;
                 sum2[c] += v * v;
                 cnt[c] += 1;
@@ -77,6 +87,7 @@ void SrDataset::computeNormalisation(SrConfig& config) const {
         for (int c = 0; c < S; ++c)
             for (size_t k = 0; k < hrN; ++k) {
                 double v = s.stat[c * hrN + k];
+                if (isLength[size_t(c)]) v /= hrUnit[k];
                 ssum[c] += v;
                 ssum2[c] += v * v;
             }

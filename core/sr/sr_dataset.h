@@ -46,7 +46,9 @@ public:
 
     /// Per-channel normalisation from this data: deformation mean/std over the LR texels and
     /// the masked HR target texels, static mean/std over all HR texels. A std below 1e-8 (or
-    /// of a constant channel) becomes 1. Fills config.mean/scale/staticMean/staticScale.
+    /// of a constant channel) becomes 1. Fills config.mean/scale/staticMean/staticScale. With
+    /// length units (config.unitChannel, config.field) they are of the values divided by the
+    /// local unit, as the network sees them.
     void computeNormalisation(SrConfig& config) const;
 
     /// Writes the data set atomically (IoError). 

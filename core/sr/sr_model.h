@@ -55,6 +55,15 @@ struct SrConfig {
     std::vector<float> mean, scale;
     /// Static-channel normalisation, [S] each.
     std::vector<float> staticMean, staticScale;
+    /// Length units (off when unitChannel < 0; files written before they existed have them off).
+    /// The static channel `unitChannel` holds a per-HR-texel length L (for hair: the strand's
+    /// rest length); the network then sees every length divided by the local L: the static
+    /// channels listed in `lengthChannels`, and in displacement mode the deformation channels
+    /// (LR ones by the LR texel's L, the mean over its factor x factor HR texels), and it
+    /// predicts the residual in units of L. Grooms of different lengths then look alike to it.
+    /// L is clamped below at kSrMinUnitLength. The normalisation is of the divided values.
+    int unitChannel = -1;
+    std::vector<int> lengthChannels;
     /// Initialise the last convolution to zero, so an untrained model outputs exactly the
     /// bilinearly upscaled input (the residual formulation starts at the baseline).
     bool zeroInitLast = true;
@@ -66,6 +75,10 @@ struct SrConfig {
 
     /// Throws ValueError naming the field when the config is unusable.
     void validate() const;
+    /// True when the network works in length units (unitChannel >= 0).
+    bool lengthUnits() const { return unitChannel >= 0; }
+    /// True when the deformation channels are divided by L too (length units, not rotation).
+    bool deformationInLengthUnits() const { return lengthUnits() && field != "rotation"; }
     /// A named size: "small" (16 features, 4 blocks, 2 tail convs), "default" (the paper's
     /// depth: 48 features, 10 blocks, 4 tail convs), "large" (96 features, 16 blocks, 4 tail
     /// convs). Shapes and normalisation are left to fill in. Throws ValueError on other names.
@@ -106,6 +119,16 @@ struct SrSample {
 /// (PyTorch's align_corners = false). `src` is [C x h x w]; returns [C x fh x fw].
 std::vector<float> upsampleBilinear(const std::vector<float>& src, int channels, int h, int w,
                                     int factor);
+
+/// Smallest length unit L (data units: 1 mm when data are in metres); see SrConfig::unitChannel.
+constexpr float kSrMinUnitLength = 1e-3f;
+
+/// The length-unit maps of `sample` under `config` (SrConfig::unitChannel): `hrUnit` [H x W],
+/// the clamped unit channel, and `lrUnit` [h x w], its mean over each LR texel's factor x factor
+/// HR texels. Both empty when the config has no length units. Throws ValueError when the
+/// sample has fewer static channels than the config names.
+void srUnitMaps(const SrConfig& config, const SrSample& sample, std::vector<float>& hrUnit,
+                std::vector<float>& lrUnit);
 
 /// Masked error of a model (or of the bilinear baseline) over a data set, data units.
 struct SrError {

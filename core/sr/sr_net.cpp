@@ -88,15 +88,37 @@ SrModel::Impl::Impl(const SrConfig& c) : config(c) {
     scale = channelTensor(c.scale, c.channels, 1.0f);
     staticMean = channelTensor(c.staticMean, c.staticChannels, 0.0f);
     staticScale = channelTensor(c.staticScale, c.staticChannels, 1.0f);
+    std::vector<float> isLength(size_t(c.staticChannels), 0.0f);
+    for (int k : c.lengthChannels) isLength[size_t(k)] = 1.0f;
+    lengthMask = channelTensor(isLength, c.staticChannels, 0.0f);
+}
+
+SrModel::Impl::Inputs SrModel::Impl::inputs(const torch::Tensor& lr, const torch::Tensor& up,
+                                            const torch::Tensor& stat) const {
+    Inputs in;
+    torch::Tensor lrU = lr, upU = up, statU = stat;
+    in.residualUnit = scale;
+    if (config.lengthUnits()) {
+        // The same maps as srUnitMaps(), which the normalisation was computed with.
+        torch::Tensor hrUnit = stat.narrow(1, config.unitChannel, 1).clamp_min(kSrMinUnitLength);
+        if (!config.lengthChannels.empty()) statU = stat / (1.0f + lengthMask * (hrUnit - 1.0f));
+        if (config.deformationInLengthUnits()) {
+            torch::Tensor lrUnit = torch::avg_pool2d(hrUnit, {config.factor, config.factor});
+            lrU = lr / lrUnit;
+            upU = up / hrUnit;
+            in.residualUnit = scale * hrUnit;
+        }
+    }
+    in.lrN = (lrU - mean) / scale;
+    in.upN = (upU - mean) / scale;
+    in.statN = (statU - staticMean) / staticScale;
+    return in;
 }
 
 torch::Tensor SrModel::Impl::forwardRaw(const torch::Tensor& lr, const torch::Tensor& stat) const {
     torch::Tensor up = upsampleTensor(lr, config.factor);
-    torch::Tensor lrN = (lr - mean) / scale;
-    torch::Tensor upN = (up - mean) / scale;
-    torch::Tensor statN = (stat - staticMean) / staticScale;
-    torch::Tensor res = net->forward(lrN, statN, upN);
-    return up + res * scale;
+    Inputs in = inputs(lr, up, stat);
+    return up + net->forward(in.lrN, in.statN, in.upN) * in.residualUnit;
 }
 
 ThreadsScope::ThreadsScope(int n) {

@@ -39,6 +39,16 @@ struct SrModel::Impl {
     mutable SrNet net{nullptr};  // forward() is non-const in LibTorch
     /// [1 x C x 1 x 1] and [1 x S x 1 x 1] normalisation tensors (identity when unset).
     torch::Tensor mean, scale, staticMean, staticScale;
+    /// [1 x S x 1 x 1]: 1 for the static channels in SrConfig::lengthChannels, else 0.
+    torch::Tensor lengthMask;
+
+    /// The network's inputs for lr, up = up(lr) and stat (data units), normalised, and the
+    /// factor that turns the network's residual into data units (scale, times the HR length
+    /// unit when the deformation is in length units; SrConfig::unitChannel).
+    struct Inputs {
+        torch::Tensor lrN, upN, statN, residualUnit;
+    };
+    Inputs inputs(const torch::Tensor& lr, const torch::Tensor& up, const torch::Tensor& stat) const;
 
     explicit Impl(const SrConfig& c);
     /// HR prediction in data units before the guide override: up(lr) + scale * residual.

@@ -38,12 +38,13 @@ Prepared prepare(const SrModel::Impl& m, const SrSample& s) {
     torch::Tensor lr = blob(s.lr, {1, C, s.h, s.w});
     torch::Tensor up = upsampleTensor(lr, s.factor);
     torch::Tensor hr = blob(s.hr, {1, C, H, W});
+    torch::Tensor stat = S > 0 ? blob(s.stat, {1, S, H, W}) : torch::zeros({1, 0, H, W});
+    SrModel::Impl::Inputs in = m.inputs(lr, up, stat);
     Prepared p;
-    p.lrN = ((lr - m.mean) / m.scale)[0];
-    p.upN = ((up - m.mean) / m.scale)[0];
-    p.target = ((hr - up) / m.scale)[0];
-    p.statN = S > 0 ? ((blob(s.stat, {1, S, H, W}) - m.staticMean) / m.staticScale)[0]
-                    : torch::zeros({0, H, W});
+    p.lrN = in.lrN[0];
+    p.upN = in.upN[0];
+    p.statN = in.statN[0];
+    p.target = ((hr - up) / in.residualUnit)[0];
     torch::Tensor mask = s.mask.empty() ? torch::ones({1, H, W}) : blob(s.mask, {1, H, W});
     mask = (mask >= 0.5f).to(torch::kFloat32);
     if (!s.guideMask.empty()) mask = mask * (blob(s.guideMask, {1, H, W}) < 0.5f).to(torch::kFloat32);
@@ -81,6 +82,10 @@ nlohmann::json fingerprint(const SrConfig& c, const TrainOptions& o, size_t nTra
     j["channels"] = c.channels;
     j["static_channels"] = c.staticChannels;
     j["keep_best"] = o.keepBest;
+    if (c.lengthUnits()) {  // absent when off, so that older checkpoints still resume
+        j["unit_channel"] = c.unitChannel;
+        j["length_channels"] = c.lengthChannels;
+    }
     j["init"] = o.init.string();
     return j;
 }
@@ -176,6 +181,7 @@ void loadCheckpoint(const std::filesystem::path& file, SrModel& model, torch::op
         model.impl().scale = fresh.scale;
         model.impl().staticMean = fresh.staticMean;
         model.impl().staticScale = fresh.staticScale;
+        model.impl().lengthMask = fresh.lengthMask;
         st.step = j.at("step").get<int>();
         std::istringstream rng(j.at("rng").get<std::string>());
         rng >> st.rng;
@@ -271,6 +277,9 @@ TrainReport trainSrModel(const SrConfig& configIn, const SrDataset& train, const
         config.scale = init->config().scale;
         config.staticMean = init->config().staticMean;
         config.staticScale = init->config().staticScale;
+        // The units are part of what the weights mean, like the normalisation.
+        config.unitChannel = init->config().unitChannel;
+        config.lengthChannels = init->config().lengthChannels;
     }
     if (config.mean.empty() || config.staticMean.empty()) {
         SrConfig n = config;

@@ -43,8 +43,8 @@ struct TrainOptions {
     bool resume = false;
     /// Initial weights (fine-tuning): a model file whose architecture (features, blocks,
     /// tailConvs) and data shapes (channels, staticChannels, factor, LR grid) equal the
-    /// config's, else ModelError naming every field that differs. Its normalisation replaces
-    /// the config's (the weights were trained with it). With a validation set, the initial
+    /// config's, else ModelError naming every field that differs. Its normalisation and length
+    /// units (SrConfig::unitChannel) replace the config's (the weights were trained with them). With a validation set, the initial
     /// model is validated first (valSteps starts with step 0). Empty = fresh weights from seed.
     std::filesystem::path init;
     /// Write the weights of the validation with the lowest RMS (the earliest of equals; with

@@ -16,6 +16,7 @@
 #include "core/base/error.h"
 #include "core/learn/dataset_gen.h"
 #include "core/learn/evaluate.h"
+#include "core/learn/sr_features.h"
 #include "core/render/plot.h"
 #include "core/sr/sr_train.h"
 #include "plugin/cli/run_context.h"
@@ -33,6 +34,7 @@ struct TrainArgs {
     std::string motionRange = "in";  ///< --scene: train and validate on motions up to this range
     std::vector<std::string> plotAlso;
     std::string compare = "default";
+    std::string units = "metres";  ///< fresh networks: "length" = in units of the strand's rest length
     double plotBaselineMm = 0;
     int steps = 0, batch = 8, patch = 0, motions = 8, valMotions = 2, frames = 24, validateEvery = 100;
     double learningRate = 1e-3;
@@ -227,7 +229,8 @@ int finishTraining(const TrainArgs& a, CliProgress& progress, const TrainReport&
         runs.push_back(lossLogOf(r, fs::path(a.output).stem().string()));
         writeLossPlot(a.plot, runs, a.plotBaselineMm > 0 ? a.plotBaselineMm * 1e-3 : r.baselineValRms, &progress);
     }
-    std::string line = "wrote " + a.output + " (" + r.config.name + ", " + std::to_string(r.steps) + " steps in " +
+    std::string line = "wrote " + a.output + " (" + r.config.name +
+                       (r.config.lengthUnits() ? ", in length units" : "") + ", " + std::to_string(r.steps) + " steps in " +
                        std::to_string(int(r.seconds + 0.5)) + " s; loss log " + csv.string() + ")";
     if (!r.valRms.empty()) {
         // The field's units: metres (displacement) or radians (rotation), printed x 1000.
@@ -257,12 +260,19 @@ SrConfig architecture(const TrainArgs& a) {
     const fs::path init = initModel(a);
     if (!init.empty() && !a.sizeGiven) from = init;
     else if (!a.from.empty() && a.from != "scratch") from = a.from == "default" ? defaultModelPath() : fs::path(a.from);
-    if (from.empty()) return SrConfig::preset(a.size);
+    if (from.empty()) {
+        SrConfig c = SrConfig::preset(a.size);
+        if (a.units == "length") setSrLengthUnits(c);
+        return c;
+    }
+    // An --init model's units replace these in the trainer; --from's are taken with its shape.
     SrConfig c = SrModel::load(from).config();
     SrConfig arch = SrConfig::preset("default");
     arch.features = c.features;
     arch.blocks = c.blocks;
     arch.tailConvs = c.tailConvs;
+    arch.unitChannel = c.unitChannel;
+    arch.lengthChannels = c.lengthChannels;
     return arch;
 }
 
@@ -433,6 +443,11 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
     auto* scratch = cmd->add_flag("--from-scratch", a->fromScratch, "--scene: train fresh weights instead of "
                                                                      "fine-tuning the shipped default model");
     scratch->excludes(init);
+    cmd->add_option("--units", a->units, "fresh networks (--size): 'length' = lengths in units of the strand's "
+                                         "rest length, so short and long grooms look alike; 'metres'. Fine-tuning "
+                                         "keeps the --init model's")
+        ->check(CLI::IsMember({"metres", "length"}))
+        ->capture_default_str();
     cmd->add_flag("--keep-last", a->keepLast, "write the last weights, not those of the best validation");
     cmd->add_option("--steps", a->steps, "optimiser steps (default 2000; 400 with --scene)")->check(CLI::Range(1, 10000000));
     cmd->add_option("--batch", a->batch, "samples per step")->check(CLI::Range(1, 4096));

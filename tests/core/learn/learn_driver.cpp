@@ -5,12 +5,15 @@
 // without the exact guide values at guide texels, atroot:FILE with GuideValues::AtRoot),
 // `diag SCENE MODEL [MOTIONS FRAMES SEED]` (where a model's field error goes on a scene's
 // held-out motions), `groom SCENE COUNT FRAMES MODEL...` (groom-trained models under the benchmark
-// motion ranges) and `modes SCENES DENSE` (the field modes' perfect and bilinear fields on
-// the benchmark scenes).
+// motion ranges), `modes SCENES DENSE` (the field modes' perfect and bilinear fields on
+// the benchmark scenes), `sensitivity SCENE EPS MOTIONS` (how much of the dense simulation is
+// predictable at all) and `velocity IN.h5 OUT.h5 FRAMES` (a data set with the LR field's
+// frame-to-frame change as extra static channels).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <random>
 
 #include "core/base/error.h"
 #include "core/learn/evaluate.h"
@@ -18,6 +21,8 @@
 #include "core/pipeline/dense_frames.h"
 #include "plugin/cli/cli_progress.h"
 #include "plugin/cli/run_context.h"
+#include "core/pipeline/simulate.h"
+#include "core/sr/sr_dataset.h"
 #include "core/sr/sr_model.h"
 #include "plugin/cli/commands.h"
 
@@ -250,8 +255,62 @@ static int runGroom(const std::string& sceneFile, int count, int frames, const s
     return 0;
 }
 
+/// `velocity IN.h5 OUT.h5 FRAMES`: a copy of a `hairsr dataset` file whose samples carry, as
+/// extra static channels, the bilinearly upsampled change of the LR field since the previous
+/// frame (0 on each scene's first frame; samples are stored scene by scene, FRAMES each): a
+/// quick test of what temporal input would buy, without changing the network.
+static int runVelocityData(const std::string& in, const std::string& out, int frames) {
+    SrDataset d = SrDataset::load(in), o;
+    o.setField(d.field());
+    for (size_t i = 0; i < d.size(); ++i) {
+        SrSample s = d.get(i);
+        std::vector<float> v(s.lr.size(), 0.0f);
+        if (i % size_t(frames) != 0)
+            for (size_t k = 0; k < v.size(); ++k) v[k] = s.lr[k] - d.get(i - 1).lr[k];
+        std::vector<float> up = upsampleBilinear(v, s.channels, s.h, s.w, s.factor);
+        s.stat.insert(s.stat.end(), up.begin(), up.end());
+        s.staticChannels += s.channels;
+        o.append(std::move(s));
+    }
+    o.save(out);
+    return 0;
+}
+
+/// `sensitivity SCENE EPS MOTIONS`: how far the dense simulation drifts when every non-root
+/// point of the rest groom moves by Gaussian noise of EPS metres per axis: the part of a dense
+/// strand's motion that no input could predict (MOTIONS held-out in-range motions x 24 frames).
+static int runSensitivity(const std::string& sceneFile, double eps, int motions) {
+    auto ctx = openDevScene(sceneFile);
+    const double mm = ctx->scene().metresPerUnit * 1e3;
+    StrandSet pert = ctx->groom->dense;
+    std::mt19937 rng(7);
+    std::normal_distribution<float> nd(0.0f, float(eps / ctx->scene().metresPerUnit));
+    for (size_t s = 0; s < pert.strandCount(); ++s)
+        for (uint32_t p = pert.offsets[s] + 1; p < pert.offsets[s + 1]; ++p) pert.positions[p] += Vec3f(nd(rng), nd(rng), nd(rng));
+    for (const SceneDesc& sc : sceneWithMotions(ctx->scene(), DataSplit::Val, MotionRange::InRange, motions, 24, 1)) {
+        std::vector<std::vector<Vec3f>> a, b;
+        runSimulation(sc, ctx->groom->dense, &ctx->colliders, sc.frameStart, sc.frameEnd,
+                      [&](int, const std::vector<Vec3f>& p, const std::vector<Vec3f>&) { a.push_back(p); });
+        runSimulation(sc, pert, &ctx->colliders, sc.frameStart, sc.frameEnd,
+                      [&](int, const std::vector<Vec3f>& p, const std::vector<Vec3f>&) { b.push_back(p); });
+        for (size_t f = 0; f < a.size(); f += 4) {
+            double sum = 0, mx = 0;
+            for (size_t k = 0; k < a[f].size(); ++k) {
+                const double d = double(distance(a[f][k], b[f][k]));
+                sum += d;
+                mx = std::max(mx, d);
+            }
+            std::printf("frame %zu: mean %.4f mm, max %.3f mm\n", f, sum / a[f].size() * mm, mx * mm);
+        }
+    }
+    return 0;
+}
+
 int main(int argc, char** argv) {
     using namespace hairsr::cli;
+    if (argc > 4 && std::string(argv[1]) == "sensitivity")
+        return runSensitivity(argv[2], std::atof(argv[3]), std::atoi(argv[4]));
+    if (argc > 4 && std::string(argv[1]) == "velocity") return runVelocityData(argv[2], argv[3], std::atoi(argv[4]));
     if (argc > 1 && std::string(argv[1]) == "eval") {
         std::vector<std::string> models;
         for (int i = 4; i < argc; ++i) models.push_back(argv[i]);

@@ -41,8 +41,10 @@ TEST(SrDataset, AppendValidatesShapeAndValues) {
     EXPECT_EQ(c.lrWidth, 8);
 }
 
-TEST(SrDataset, NormalisationMatchesClosedForm) {
-    // One sample: channel 0 LR all 1, HR all 3 inside the mask and 100 outside (ignored).
+namespace {
+/// One sample: channel 0 LR all 1, HR all 3 inside the mask and 100 outside (ignored); static
+/// channel 0 constant `stat0`, channel 1 0/1 alternating.
+SrDataset closedFormSet(float stat0) {
     SrSample s;
     s.h = s.w = 2;
     s.factor = 2;
@@ -55,10 +57,16 @@ TEST(SrDataset, NormalisationMatchesClosedForm) {
         s.mask[k] = 0;
         s.hr[k] = 100;
     }
-    s.stat.assign(32, 7.0f);  // static channel 0 constant
-    for (int k = 0; k < 16; ++k) s.stat[16 + k] = float(k % 2);  // channel 1: 0/1 alternating
+    s.stat.assign(32, stat0);
+    for (int k = 0; k < 16; ++k) s.stat[16 + k] = float(k % 2);
     SrDataset ds;
     ds.append(s);
+    return ds;
+}
+}  // namespace
+
+TEST(SrDataset, NormalisationMatchesClosedForm) {
+    SrDataset ds = closedFormSet(7.0f);
     SrConfig c = ds.shapeConfig();
     ds.computeNormalisation(c);
     // 4 values of 1 and 12 of 3: mean 2.5, var = (4*2.25 + 12*0.25)/16 = 0.75
@@ -70,6 +78,29 @@ TEST(SrDataset, NormalisationMatchesClosedForm) {
     EXPECT_NEAR(c.staticScale[1], 0.5, 1e-6);
     SrDataset empty;
     EXPECT_THROW(empty.computeNormalisation(c), ValueError);
+}
+
+TEST(SrDataset, NormalisationInLengthUnitsIsOfTheDividedValues) {
+    // The sample above with static channel 0 = 2 everywhere as the unit: deformation 1/2 and
+    // 3/2, the length channel 1 halved; the unit channel itself stays as it is.
+    SrDataset ds = closedFormSet(2.0f);
+    SrConfig c = ds.shapeConfig();
+    c.unitChannel = 0;
+    c.lengthChannels = {1};
+    ds.computeNormalisation(c);
+    EXPECT_NEAR(c.mean[0], 1.25, 1e-6);
+    EXPECT_NEAR(c.scale[0], std::sqrt(0.75) / 2, 1e-6);
+    EXPECT_NEAR(c.staticMean[0], 2, 1e-6);
+    EXPECT_NEAR(c.staticMean[1], 0.25, 1e-6);
+    EXPECT_NEAR(c.staticScale[1], 0.25, 1e-6);
+    // Rotation fields are in radians: only the static length channels are divided.
+    c = ds.shapeConfig();
+    c.field = "rotation";
+    c.unitChannel = 0;
+    c.lengthChannels = {1};
+    ds.computeNormalisation(c);
+    EXPECT_NEAR(c.mean[0], 2.5, 1e-6);
+    EXPECT_NEAR(c.staticMean[1], 0.25, 1e-6);
 }
 
 TEST(SrDataset, Hdf5RoundTripIsExact) {

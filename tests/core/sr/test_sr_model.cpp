@@ -2,6 +2,8 @@
 // SR network: shapes, parameter count, residual formulation, guide texels, model files.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -301,4 +303,69 @@ TEST(SrConfig, ValidateNamesTheFieldAndPresetsDiffer) {
     EXPECT_THROW(SrConfig::fromJson("{\"format\":\"other\"}", "x.json"), FormatError);
     SrConfig j = SrConfig::fromJson(tinyConfig().toJson(), "mem");
     EXPECT_EQ(j.toJson(), tinyConfig().toJson());
+}
+
+TEST(SrConfig, LengthUnitsValidateAndRoundTrip) {
+    SrConfig c = tinyConfig();
+    EXPECT_FALSE(c.lengthUnits());
+    c.unitChannel = 1;
+    c.lengthChannels = {0};
+    EXPECT_NO_THROW(c.validate());
+    EXPECT_TRUE(c.deformationInLengthUnits());
+    c.field = "rotation";
+    EXPECT_TRUE(c.lengthUnits());
+    EXPECT_FALSE(c.deformationInLengthUnits());  // rotation vectors are in radians
+    c.field.clear();
+    SrConfig j = SrConfig::fromJson(c.toJson(), "mem");
+    EXPECT_EQ(j.unitChannel, 1);
+    EXPECT_EQ(j.lengthChannels, std::vector<int>{0});
+    auto expectInvalid = [](SrConfig bad, const char* names) {
+        try {
+            bad.validate();
+            ADD_FAILURE() << "accepted";
+        } catch (const ValueError& e) {
+            EXPECT_NE(std::string(e.what()).find(names), std::string::npos) << e.what();
+        }
+    };
+    SrConfig bad = c;
+    bad.unitChannel = 3;  // 3 static channels: 0..2
+    expectInvalid(bad, "unitChannel");
+    bad = c;
+    bad.lengthChannels = {0, 0};
+    expectInvalid(bad, "lengthChannels");
+    bad = c;
+    bad.lengthChannels = {1};  // the unit channel itself
+    expectInvalid(bad, "lengthChannels");
+    bad = c;
+    bad.unitChannel = -1;
+    expectInvalid(bad, "unitChannel is -1");
+    // Files written before length units existed read with them off.
+    nlohmann::json old = nlohmann::json::parse(tinyConfig().toJson());
+    ASSERT_EQ(old.erase("unit_channel") + old.erase("length_channels"), 2u);
+    SrConfig o = SrConfig::fromJson(old.dump(), "old.json");
+    EXPECT_EQ(o.unitChannel, -1);
+    EXPECT_TRUE(o.lengthChannels.empty());
+}
+
+TEST(SrModel, LengthUnitsKeepTheBilinearStartAndTheUnitMaps) {
+    SrConfig c = tinyConfig(2);
+    c.unitChannel = 1;  // the u channel of the synthetic sample: 1/32 .. 31/32, clamped below at 1 mm
+    c.lengthChannels = {0};
+    c.mean = {0.1f, -0.2f, 0.3f, 0, 0, 1};
+    c.scale = {0.5f, 2, 1, 1, 3, 0.1f};
+    SrModel m = SrModel::create(c, 7);
+    SrSample s = syntheticSample(2, 6, 5, 2);
+    expectNear(m.predict(s), upsampleBilinear(s.lr, 6, 6, 5, 2), 1e-6f);
+    std::vector<float> hrUnit, lrUnit;
+    srUnitMaps(c, s, hrUnit, lrUnit);
+    ASSERT_EQ(hrUnit.size(), 12u * 10u);
+    ASSERT_EQ(lrUnit.size(), 6u * 5u);
+    const size_t hw = 120;
+    for (size_t t = 0; t < hw; ++t) EXPECT_EQ(hrUnit[t], std::max(s.stat[hw + t], kSrMinUnitLength));
+    // LR texel (row 1, col 2) is the mean of HR texels (2..3, 4..5).
+    const float want = (hrUnit[2 * 10 + 4] + hrUnit[2 * 10 + 5] + hrUnit[3 * 10 + 4] + hrUnit[3 * 10 + 5]) / 4;
+    EXPECT_FLOAT_EQ(lrUnit[1 * 5 + 2], want);
+    SrConfig off = tinyConfig(2);
+    srUnitMaps(off, s, hrUnit, lrUnit);
+    EXPECT_TRUE(hrUnit.empty() && lrUnit.empty());
 }

@@ -73,6 +73,54 @@ TEST(SrTrain, BeatsBilinearOnHeldOutDataWithinSeconds) {
     std::filesystem::remove(model);
 }
 
+namespace {
+/// The synthetic problem at "groom length" L: deformations and the detail channel times L, and
+/// a 4th static channel holding L (the length unit).
+SrSample scaledSample(uint64_t index, float L) {
+    SrSample s = syntheticSample(index);
+    for (float& v : s.lr) v *= L;
+    for (float& v : s.hr) v *= L;
+    const size_t hw = s.mask.size();
+    for (size_t t = 0; t < hw; ++t) s.stat[t] *= L;
+    s.stat.insert(s.stat.end(), hw, L);
+    s.staticChannels = 4;
+    return s;
+}
+}  // namespace
+
+TEST(SrTrain, LengthUnitsLearnShortAndLongGroomsAlike) {
+    // Half the grooms 2 cm, half 60 cm: in metres the loss is all the long ones'; in length
+    // units both are the same problem.
+    SrDataset train, shortVal, longVal;
+    for (int i = 0; i < 8; ++i) train.append(scaledSample(uint64_t(i), i % 2 ? 0.6f : 0.02f));
+    for (int i = 0; i < 4; ++i) {
+        shortVal.append(scaledSample(uint64_t(100 + i), 0.02f));
+        longVal.append(scaledSample(uint64_t(200 + i), 0.6f));
+    }
+    SrConfig metres = tinyConfig();
+    metres.staticChannels = 4;
+    SrConfig units = metres;
+    units.unitChannel = 3;
+    units.lengthChannels = {0};
+    const TrainOptions o = quickOptions(150);
+    trainSrModel(metres, train, nullptr, o, tempPath("metres.hsrm"));
+    trainSrModel(units, train, nullptr, o, tempPath("units.hsrm"));
+    auto ratio = [](const std::string& file, const SrDataset& d) {
+        const SrError e = SrModel::load(file).evaluate(d);
+        return e.rms / e.baselineRms;
+    };
+    const double mShort = ratio(tempPath("metres.hsrm"), shortVal), uShort = ratio(tempPath("units.hsrm"), shortVal);
+    const double mLong = ratio(tempPath("metres.hsrm"), longVal), uLong = ratio(tempPath("units.hsrm"), longVal);
+    std::printf("val RMS / bilinear: metres short %.3f long %.3f; length units short %.3f long %.3f\n", mShort, mLong,
+                uShort, uLong);
+    EXPECT_EQ(SrModel::load(tempPath("units.hsrm")).config().unitChannel, 3);
+    EXPECT_LT(uShort, 0.5);
+    EXPECT_LT(uLong, 0.5);
+    EXPECT_LT(uShort, mShort);
+    std::filesystem::remove(tempPath("metres.hsrm"));
+    std::filesystem::remove(tempPath("units.hsrm"));
+}
+
 TEST(SrTrain, MaskedLossIgnoresTexelsOutsideTheChart) {
     SrDataset a = syntheticSet(0, 4), b, c;
     for (size_t i = 0; i < a.size(); ++i) {
