@@ -66,9 +66,9 @@ PreparedScene prepareProceduralScene(const ProceduralSceneSpec& spec, Progress* 
     return p;
 }
 
-void appendSamples(const Upres& up, const PairedFrames& frames, SrDataset& out) {
-    const SrStaticFeatures f = srStaticFeatures(up);
-    const SrTargetBuilder target(up);
+void appendSamples(const Upres& up, const PairedFrames& frames, SrDataset& out, int staticChannels, double smoothness) {
+    const SrStaticFeatures f = srStaticFeatures(up, staticChannels);
+    const SrTargetBuilder target(up, smoothness);
     out.setField(giModeName(up.options().fieldMode));
     for (size_t i = 0; i < frames.frames(); ++i) {
         SrSample s = srSample(up, f, frames.guides[i], frames.heads[i]);
@@ -80,6 +80,8 @@ void appendSamples(const Upres& up, const PairedFrames& frames, SrDataset& out) 
 void DatasetOptions::validate() const {
     if (scenes < 1 || scenes > 100000)
         throw ValueError("dataset: scenes = " + std::to_string(scenes) + " must be in [1, 100000]");
+    if (!(smoothness > 0) || !std::isfinite(smoothness))
+        throw ValueError("dataset: smoothness = " + std::to_string(smoothness) + " must be > 0");
     sizes.validate();
 }
 
@@ -98,7 +100,7 @@ SrDataset generateDataset(const DatasetOptions& o, Progress* progress, DatasetRe
         PairedFrames frames = simulatePaired(p.scene.desc, p.groom, &p.colliders, progress);
         rep.simSeconds += secondsSince(ts);
         ts = std::chrono::steady_clock::now();
-        appendSamples(*p.groom.upres, frames, data);
+        appendSamples(*p.groom.upres, frames, data, kSrStaticChannels, o.smoothness);
         rep.featureSeconds += secondsSince(ts);
         rep.denseStrands = p.groom.dense.strandCount();
         rep.guides = p.groom.guides.strandCount();

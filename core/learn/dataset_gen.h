@@ -41,8 +41,11 @@ struct PreparedScene {
 };
 PreparedScene prepareProceduralScene(const ProceduralSceneSpec& spec, Progress* progress = nullptr);
 
-/// Appends one sample per frame of `frames` to `out` (the first, rest frame included).
-void appendSamples(const Upres& up, const PairedFrames& frames, SrDataset& out);
+/// Appends one sample per frame of `frames` to `out` (the first, rest frame included), with the
+/// static channels of feature set `staticChannels` (srStaticFeatures) and the target of
+/// SrTargetBuilder at `smoothness`.
+void appendSamples(const Upres& up, const PairedFrames& frames, SrDataset& out,
+                   int staticChannels = kSrStaticChannels, double smoothness = kSrTargetSmoothness);
 
 struct DatasetOptions {
     DataSplit split = DataSplit::Train;
@@ -50,6 +53,7 @@ struct DatasetOptions {
     int scenes = 24;
     uint64_t seed = 1;
     ProceduralOptions sizes;
+    double smoothness = kSrTargetSmoothness;  ///< of the target (SrTargetBuilder), > 0
     void validate() const;
 };
 

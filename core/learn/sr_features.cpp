@@ -40,9 +40,14 @@ uint64_t uvKey(const Vec2f& uv) {
 
 }  // namespace
 
-SrStaticFeatures srStaticFeatures(const Upres& up) {
+SrStaticFeatures srStaticFeatures(const Upres& up, int staticChannels) {
+    if (staticChannels != kSrStaticChannels && staticChannels != kSrStaticChannelsV1)
+        throw ValueError("SR features: " + std::to_string(staticChannels) + " static channels asked for; this build makes " +
+                         std::to_string(kSrStaticChannels) + " (current) or " + std::to_string(kSrStaticChannelsV1) +
+                         " (the first feature set)");
     const GridSpec lr = up.options().lr, hr = up.options().hr;
     SrStaticFeatures f;
+    f.staticChannels = staticChannels;
     f.lrW = lr.width;
     f.lrH = lr.height;
     f.hrW = hr.width;
@@ -75,12 +80,14 @@ SrStaticFeatures srStaticFeatures(const Upres& up) {
         guideLen[g] = strandRestLength(G, g);
         guideAt[uvKey(G.uvs[g])] = int(g);
     }
-    constexpr int S = kSrStaticChannels;
-    std::vector<double> acc(T * 15, 0.0), wsum(T, 0.0);  // channels 0..13 and 17 splatted
+    const int S = staticChannels;
+    // Splatted per texel: channels 0..13, the guide flag (17) and the guide rest shape (18..29).
+    constexpr int A = 27;
+    std::vector<double> acc(T * A, 0.0), wsum(T, 0.0);
     for (size_t s = 0; s < N; ++s) {
         const Vec3f* r = D.strand(s);
         const Stencil gs = tri.stencil(D.uvs[s]);
-        double v[15];
+        double v[A];
         double len = strandRestLength(D, s), glen = 0;
         for (int c = 0; c < gs.count; ++c) glen += gs.weight[c] * guideLen[size_t(gs.index[c])];
         for (int k = 0; k < 4; ++k) {
@@ -90,6 +97,9 @@ SrStaticFeatures srStaticFeatures(const Upres& up) {
             v[3 * k] = dlt.x;
             v[3 * k + 1] = dlt.y;
             v[3 * k + 2] = dlt.z;
+            v[15 + 3 * k] = interp.x;
+            v[15 + 3 * k + 1] = interp.y;
+            v[15 + 3 * k + 2] = interp.z;
         }
         v[12] = len;
         v[13] = len - glen;
@@ -98,7 +108,7 @@ SrStaticFeatures srStaticFeatures(const Upres& up) {
         for (int c = 0; c < st.count; ++c) {
             const size_t t = size_t(st.index[c]);
             const double w = st.weight[c];
-            for (int i = 0; i < 15; ++i) acc[t * 15 + i] += w * v[i];
+            for (int i = 0; i < A; ++i) acc[t * A + i] += w * v[i];
             wsum[t] += w;
         }
     }
@@ -106,7 +116,7 @@ SrStaticFeatures srStaticFeatures(const Upres& up) {
     std::vector<uint8_t> known(T, 0);
     for (size_t t = 0; t < T; ++t) {
         if (!mask[t] || wsum[t] < 1e-6) continue;
-        for (int i = 0; i < 15; ++i) acc[t * 15 + i] /= wsum[t];
+        for (int i = 0; i < A; ++i) acc[t * A + i] /= wsum[t];
         known[t] = 1;
         if (wsum[t] > 1e-3) f.support[t] = 1.0f;
     }
@@ -118,16 +128,16 @@ SrStaticFeatures srStaticFeatures(const Upres& up) {
             const int x = int(t % size_t(hr.width)), y = int(t / size_t(hr.width));
             const int nb[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
             int n = 0;
-            double v[15] = {0};
+            double v[A] = {0};
             for (auto& q : nb) {
                 if (q[0] < 0 || q[1] < 0 || q[0] >= hr.width || q[1] >= hr.height) continue;
                 const size_t u = size_t(q[1]) * size_t(hr.width) + size_t(q[0]);
                 if (known[u] != 1) continue;
-                for (int i = 0; i < 15; ++i) v[i] += acc[u * 15 + i];
+                for (int i = 0; i < A; ++i) v[i] += acc[u * A + i];
                 ++n;
             }
             if (n == 0) continue;
-            for (int i = 0; i < 15; ++i) acc[t * 15 + i] = v[i] / n;
+            for (int i = 0; i < A; ++i) acc[t * A + i] = v[i] / n;
             fill.push_back(t);
         }
         if (fill.empty()) break;
@@ -162,9 +172,10 @@ SrStaticFeatures srStaticFeatures(const Upres& up) {
         f.stat[14 * T + t] = uv.x;
         f.stat[15 * T + t] = uv.y;
         if (!mask[t]) continue;
-        for (int i = 0; i < 14; ++i) f.stat[size_t(i) * T + t] = float(acc[t * 15 + i]);
+        for (int i = 0; i < 14; ++i) f.stat[size_t(i) * T + t] = float(acc[t * A + i]);
         f.stat[16 * T + t] = 1.0f;
-        f.stat[17 * T + t] = float(acc[t * 15 + 14]);
+        f.stat[17 * T + t] = float(acc[t * A + 14]);
+        for (int i = 18; i < S; ++i) f.stat[size_t(i) * T + t] = float(acc[t * A + 15 + (i - 18)]);
     }
     return f;
 }
@@ -172,7 +183,7 @@ SrStaticFeatures srStaticFeatures(const Upres& up) {
 SrConfig srShapeConfig(const SrStaticFeatures& f) {
     SrConfig c;
     c.channels = f.channels;
-    c.staticChannels = kSrStaticChannels;
+    c.staticChannels = f.staticChannels;
     c.factor = f.factor;
     c.lrWidth = f.lrW;
     c.lrHeight = f.lrH;
@@ -180,11 +191,12 @@ SrConfig srShapeConfig(const SrStaticFeatures& f) {
     return c;
 }
 
-void setSrLengthUnits(SrConfig& c) {
+void setSrLengthUnits(SrConfig& c, int staticChannels) {
     c.unitChannel = kSrRestLengthChannel;
     c.lengthChannels.clear();
     for (int k = 0; k < 12; ++k) c.lengthChannels.push_back(k);
     c.lengthChannels.push_back(13);
+    for (int k = 18; k < staticChannels; ++k) c.lengthChannels.push_back(k);
 }
 
 SrSample srSample(const SrStaticFeatures& f, const GeometryImage& lr) {
@@ -198,7 +210,7 @@ SrSample srSample(const SrStaticFeatures& f, const GeometryImage& lr) {
     s.w = f.lrW;
     s.factor = f.factor;
     s.channels = f.channels;
-    s.staticChannels = kSrStaticChannels;
+    s.staticChannels = f.staticChannels;
     s.lr = lr.data;
     s.stat = f.stat;
     s.mask = f.support;
@@ -426,15 +438,20 @@ SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int th
         if (!diff.empty())
             throw ModelError("SR stage: the model (" + st->model->config().name + ") does not fit the scene's grids: " + diff);
     };
+    // The model's feature set (a model of an unknown channel count gets the current one, and
+    // the check below names the mismatch).
+    const int S = st->model->config().staticChannels;
+    const int featureSet = S == kSrStaticChannelsV1 ? kSrStaticChannelsV1 : kSrStaticChannels;
     st->up = &up;
-    st->features = srStaticFeatures(up);
+    st->features = srStaticFeatures(up, featureSet);
     check(st->features);
     if (threads > 0) st->model->setThreads(threads);
     st->model->setBatchSize(1);
-    return SuperResolve([st, check, guideValues](const GeometryImage& lr, const Upres& u, const SrGuideFrame* guides) {
+    return SuperResolve([st, check, guideValues, featureSet](const GeometryImage& lr, const Upres& u,
+                                                            const SrGuideFrame* guides) {
         std::lock_guard<std::mutex> lock(st->mutex);
         if (&u != st->up) {
-            SrStaticFeatures f = srStaticFeatures(u);
+            SrStaticFeatures f = srStaticFeatures(u, featureSet);
             check(f);
             st->features = std::move(f);
             st->up = &u;

@@ -17,6 +17,11 @@
 //        14, 15 u, v of the texel centre
 //        16     chart mask
 //        17     guide weight: the splatted is-guide flag (1 on texels held by guides only)
+//        18..29 the guide-interpolated rest shape itself, root frame, at the same four samples
+//               (x, y, z each), metres: what the guides' offsets are offsets of (a bent,
+//               curly or straight groom reads alike in offsets alone). Absent from the first
+//               feature set (kSrStaticChannelsV1 = 18 channels: 0..17), which models trained
+//               before it still use.
 //  - mask [H x W]  the texels some dense root samples (the loss mask).
 //  - guideMask [H x W], guideValues [C x H x W]: the exact guide values (the prototype's
 //    override). The HR texel holding a guide is the one whose cell contains the guide's root UV
@@ -29,8 +34,10 @@
 // simulated dense strands when fromField samples it, i.e. the least-squares solution of
 //   sum_s | sum_k w_sk T_k - d_s |^2 + lambda sum_(a,b neighbours) |T_a - T_b|^2
 // with w_sk the bilinear stencil of dense root s, d_s = encodeField of its simulated positions
-// (the groom's field mode), and a small smoothness weight lambda that fills texels no
-// strand reaches. The normal matrix depends on the rest pose only: it is factorised once.
+// (the groom's field mode), and a smoothness weight lambda (kSrTargetSmoothness) that fills
+// texels no strand reaches and keeps the target from fitting each texel to the two or three
+// strands it holds (structure no input predicts; measured in docs/model.md). The normal matrix
+// depends on the rest pose only: it is factorised once.
 #pragma once
 
 #include <memory>
@@ -42,15 +49,19 @@
 
 namespace hairsr {
 
-/// Number of static HR channels (see the list above).
-constexpr int kSrStaticChannels = 18;
+/// Number of static HR channels of the current feature set (see the list above).
+constexpr int kSrStaticChannels = 30;
+/// The first feature set (channels 0..17), of models trained before the guide rest shape was an
+/// input; srStaticFeatures() still builds it for them.
+constexpr int kSrStaticChannelsV1 = 18;
 
 /// The per-rest-pose part of the inputs: static channels and the loss mask.
 struct SrStaticFeatures {
     int lrW = 0, lrH = 0, hrW = 0, hrH = 0, factor = 2;
     int channels = 0;                ///< C = 3 x samples
     GiMode fieldMode = GiMode::Deformation;  ///< what the C channels hold (UpresOptions::fieldMode)
-    std::vector<float> stat;         ///< [kSrStaticChannels x hrH x hrW]
+    int staticChannels = kSrStaticChannels;  ///< S: kSrStaticChannels or kSrStaticChannelsV1
+    std::vector<float> stat;         ///< [S x hrH x hrW]
     std::vector<float> support;      ///< [hrH x hrW] 1 where some dense root samples the texel
     /// [guides] the HR texel holding guide g's root (row-major index), -1 when none does (root
     /// outside the chart mask, or another guide's root nearer that texel's centre).
@@ -69,9 +80,10 @@ enum class GuideValues {
               ///< guide's deformation: the same as Texel for a root at the texel centre
 };
 
-/// Builds the static channels of `up`. Throws ValueError when the HR grid is not 2x or 4x the LR
-/// grid in both directions.
-SrStaticFeatures srStaticFeatures(const Upres& up);
+/// Builds the static channels of `up`: the current feature set, or the first one for
+/// `staticChannels` = kSrStaticChannelsV1. Throws ValueError when the HR grid is not 2x or 4x the
+/// LR grid in both directions, or for another channel count.
+SrStaticFeatures srStaticFeatures(const Upres& up, int staticChannels = kSrStaticChannels);
 
 /// The model-shape config of these features (channels, static channels, factor, LR grid).
 SrConfig srShapeConfig(const SrStaticFeatures& f);
@@ -79,9 +91,10 @@ SrConfig srShapeConfig(const SrStaticFeatures& f);
 /// Static channel of the strand's rest length, the unit of SrConfig's length units.
 constexpr int kSrRestLengthChannel = 12;
 /// Sets `c` to work in length units of the strand's rest length (SrConfig::unitChannel): the
-/// rest-shape differences (channels 0..11) and the length difference (13) are divided by it,
-/// the rest length itself stays in metres (gravity and stiffness act on absolute lengths).
-void setSrLengthUnits(SrConfig& c);
+/// rest-shape differences (channels 0..11), the length difference (13) and, in the current
+/// feature set, the guide rest shape (18..29) are divided by it; the rest length itself stays in
+/// metres (gravity and stiffness act on absolute lengths). `staticChannels`: the feature set's.
+void setSrLengthUnits(SrConfig& c, int staticChannels = kSrStaticChannels);
 
 /// One inference sample from an LR deformation image (Upres::lrDeformation output), without
 /// guide values.
@@ -99,11 +112,14 @@ void setGuideTexels(const Upres& up, const SrStaticFeatures& f, const std::vecto
 /// The HR image (deformation mode, HR grid and mask of `up`) holding `data` [C x H x W].
 GeometryImage hrFieldImage(const Upres& up, std::vector<float> data);
 
+/// Default smoothness of the training target (SrTargetBuilder, `hairsr dataset --smoothness`).
+constexpr double kSrTargetSmoothness = 0.1;
+
 /// The least-squares HR target (see above), factorised once per rest pose.
 class SrTargetBuilder {
 public:
     /// `smoothness`: lambda relative to the mean diagonal of the data term, > 0.
-    explicit SrTargetBuilder(const Upres& up, double smoothness = 1e-3);
+    explicit SrTargetBuilder(const Upres& up, double smoothness = kSrTargetSmoothness);
     ~SrTargetBuilder();
     SrTargetBuilder(SrTargetBuilder&&) noexcept;
 

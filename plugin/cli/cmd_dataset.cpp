@@ -21,6 +21,7 @@ struct DatasetArgs {
     int scenes = 24, frames = 24, lr = 16, hr = 0;
     unsigned dense = 1500, samples = 16;
     uint64_t seed = 1;
+    double smoothness = kSrTargetSmoothness;
 };
 
 int runDataset(const DatasetArgs& a, const GlobalOptions& g) {
@@ -33,6 +34,7 @@ int runDataset(const DatasetArgs& a, const GlobalOptions& g) {
     o.range = parseMotionRange(a.range);
     o.scenes = a.scenes;
     o.seed = a.seed;
+    o.smoothness = a.smoothness;
     o.sizes.denseStrands = a.dense;
     o.sizes.samples = a.samples;
     o.sizes.frames = a.frames;
@@ -64,6 +66,10 @@ void registerDataset(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--scenes", a->scenes, "scenes (grooms x motions)")->check(CLI::Range(1, 100000));
     cmd->add_option("--frames", a->frames, "frames per scene (24 fps)")->check(CLI::Range(2, 100000));
     cmd->add_option("--seed", a->seed, "seed of the scene family");
+    cmd->add_option("--smoothness", a->smoothness, "smoothness of the least-squares target field (relative "
+                                                   "weight; larger = smoother, closer to bilinear)")
+        ->check(CLI::PositiveNumber)
+        ->capture_default_str();
     cmd->add_option("--dense", a->dense, "dense strands per groom")->check(CLI::Range(16u, 2000000u));
     cmd->add_option("--samples", a->samples, "points per strand")->check(CLI::Range(4u, 128u));
     cmd->add_option("--lr", a->lr, "LR grid, texels per side")->check(CLI::Range(2, 1024));

@@ -36,17 +36,18 @@ struct TrainArgs {
     std::string compare = "default";
     std::string units = "metres";  ///< fresh networks: "length" = in units of the strand's rest length
     double plotBaselineMm = 0;
+    double smoothness = kSrTargetSmoothness;  ///< --scene: of the training target
     int steps = 0, batch = 8, patch = 0, motions = 8, valMotions = 2, frames = 24, validateEvery = 100;
     double learningRate = 1e-3;
     uint64_t seed = 1;
     bool resume = false, fromScratch = false, keepLast = false, sizeGiven = false;
 };
 
-/// The initial-weights model of this run: --init, else with --scene the shipped default model
-/// unless --from-scratch; empty = fresh weights.
+/// The initial-weights model of this run: --init ('default' = the shipped model); empty = fresh
+/// weights. (`--scene` trains from scratch unless --init is given: on the example groom that
+/// measured better than fine-tuning the shipped model, docs/model.md.)
 fs::path initModel(const TrainArgs& a) {
     if (!a.init.empty()) return a.init == "default" ? defaultModelPath() : fs::path(a.init);
-    if (!a.scene.empty() && !a.fromScratch) return defaultModelPath();
     return {};
 }
 
@@ -255,14 +256,14 @@ int finishTraining(const TrainArgs& a, CliProgress& progress, const TrainReport&
 
 /// The network to train: the initial model's (fine-tuning, unless --size names another, which
 /// the trainer then reports as a mismatch), --from's architecture, or the --size preset.
-SrConfig architecture(const TrainArgs& a) {
+SrConfig architecture(const TrainArgs& a, int staticChannels) {
     fs::path from;
     const fs::path init = initModel(a);
     if (!init.empty() && !a.sizeGiven) from = init;
     else if (!a.from.empty() && a.from != "scratch") from = a.from == "default" ? defaultModelPath() : fs::path(a.from);
     if (from.empty()) {
         SrConfig c = SrConfig::preset(a.size);
-        if (a.units == "length") setSrLengthUnits(c);
+        if (a.units == "length") setSrLengthUnits(c, staticChannels);
         return c;
     }
     // An --init model's units replace these in the trainer; --from's are taken with its shape.
@@ -282,7 +283,7 @@ int runTrainData(const TrainArgs& a, const GlobalOptions& g) {
     SrDataset train = SrDataset::load(a.data);
     SrDataset val;
     if (!a.val.empty()) val = SrDataset::load(a.val);
-    SrConfig c = architecture(a);
+    SrConfig c = architecture(a, train.staticChannels());
     const fs::path init = initModel(a);
     c.name = (init.empty() ? a.size + " preset, trained" : "fine-tuned from " + init.filename().string()) + " on " +
              fs::path(a.data).filename().string() + " (" + std::to_string(train.size()) + " samples)";
@@ -354,18 +355,12 @@ int runTrainScene(const TrainArgs& args, const GlobalOptions& g) {
     progress.installSignalHandlers();
     auto ctx = openScene(args.scene, g, progress, true, true, true);
     const SceneDesc& desc = ctx->scene();
-    // The shipped model is a displacement-mode model: a groom in the other field mode cannot
-    // start from it, so it trains fresh weights (--size) unless --init says otherwise.
-    TrainArgs a = args;
-    if (a.init.empty() && !a.fromScratch) {
-        const std::string shipped = SrModel::load(defaultModelPath()).config().field;
-        if (shipped != desc.upres.field) {
-            a.fromScratch = true;
-            progress.info("the scene's upres.field is " + desc.upres.field + ", the shipped model's " + shipped +
-                          ": training from scratch (--size " + a.size + ")");
-        }
-    }
+    const TrainArgs& a = args;
     const Upres& up = *ctx->groom->upres;
+    // The static channels of the model to fine-tune (models of the first feature set have
+    // fewer), else the current feature set.
+    const fs::path initFile = initModel(a);
+    const int staticChannels = initFile.empty() ? kSrStaticChannels : SrModel::load(initFile).config().staticChannels;
     SrDataset train, val;
     std::vector<SceneDesc> valScenes;
     std::vector<PairedFrames> valFrames;
@@ -373,7 +368,7 @@ int runTrainScene(const TrainArgs& args, const GlobalOptions& g) {
         std::vector<SceneDesc> scenes = sceneWithMotions(desc, split, parseMotionRange(a.motionRange), count, a.frames, a.seed);
         for (size_t i = 0; i < scenes.size(); ++i) {
             PairedFrames f = simulatePaired(scenes[i], *ctx->groom, &ctx->colliders, &progress);
-            appendSamples(up, f, out);
+            appendSamples(up, f, out, staticChannels, a.smoothness);
             if (split == DataSplit::Val) {
                 valScenes.push_back(scenes[i]);
                 valFrames.push_back(std::move(f));
@@ -386,7 +381,7 @@ int runTrainScene(const TrainArgs& args, const GlobalOptions& g) {
     collect(DataSplit::Train, a.motions, train);
     if (a.valMotions > 0) collect(DataSplit::Val, a.valMotions, val);
     progress.stageDone("paired simulations", sw.ms() / 1000);
-    SrConfig c = architecture(a);
+    SrConfig c = architecture(a, staticChannels);
     const fs::path init = initModel(a);
     c.name = (init.empty() ? std::string("trained") : "fine-tuned from " + init.filename().string()) + " on " +
              fs::path(a.scene).filename().string() + "'s groom (" + std::to_string(a.motions) +
@@ -394,15 +389,7 @@ int runTrainScene(const TrainArgs& args, const GlobalOptions& g) {
              " x " + std::to_string(a.frames) + " frames)";
     TrainOptions o;
     applyTrainOptions(a, g, o, 400);
-    TrainReport r;
-    try {
-        r = trainSrModel(c, train, val.empty() ? nullptr : &val, o, a.output, &progress);
-    } catch (const ModelError& e) {
-        if (a.init.empty() && !o.init.empty())
-            throw ModelError(std::string(e.what()) + " (--scene fine-tunes the shipped default model; pass "
-                                                     "--from-scratch to train fresh weights, or --init MODEL)");
-        throw;
-    }
+    TrainReport r = trainSrModel(c, train, val.empty() ? nullptr : &val, o, a.output, &progress);
     const int rc = finishTraining(a, progress, r);
     if (!valScenes.empty()) reportHeldOut(a, g, *ctx, valScenes, valFrames, progress);
     progress.finish(true, a.output);
@@ -440,8 +427,9 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
     auto* init = cmd->add_option("--init", a->init, "start from this model's weights and normalisation (fine-tuning; "
                                                     "'default' = the shipped model); its architecture and data "
                                                     "shapes must fit");
-    auto* scratch = cmd->add_flag("--from-scratch", a->fromScratch, "--scene: train fresh weights instead of "
-                                                                     "fine-tuning the shipped default model");
+    auto* scratch = cmd->add_flag("--from-scratch", a->fromScratch, "fresh weights (the default since --scene "
+                                                                     "stopped fine-tuning the shipped model; kept "
+                                                                     "for scripts)");
     scratch->excludes(init);
     cmd->add_option("--units", a->units, "fresh networks (--size): 'length' = lengths in units of the strand's "
                                          "rest length, so short and long grooms look alike; 'metres'. Fine-tuning "
@@ -469,6 +457,10 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--motion-range", a->motionRange, "--scene: train and validate on motions up to this range of "
                     "amplitude and speed: in (the procedural training range), edge or beyond (wider, for fast shots)")
         ->check(CLI::IsMember({"in", "edge", "beyond"}))
+        ->capture_default_str();
+    cmd->add_option("--smoothness", a->smoothness, "--scene: smoothness of the least-squares target field (as "
+                                                   "`hairsr dataset --smoothness`)")
+        ->check(CLI::PositiveNumber)
         ->capture_default_str();
     cmd->add_option("--val-motions", a->valMotions, "--scene: held-out validation motions")->check(CLI::Range(0, 10000));
     cmd->add_option("--frames", a->frames, "--scene: frames per motion")->check(CLI::Range(2, 100000));

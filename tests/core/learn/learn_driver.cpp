@@ -6,7 +6,8 @@
 // `diag SCENE MODEL [MOTIONS FRAMES SEED]` (where a model's field error goes on a scene's
 // held-out motions), `groom SCENE COUNT FRAMES MODEL...` (groom-trained models under the benchmark
 // motion ranges), `modes SCENES DENSE` (the field modes' perfect and bilinear fields on
-// the benchmark scenes), `sensitivity SCENE EPS MOTIONS` (how much of the dense simulation is
+// the benchmark scenes), `smooth SCENES DENSE` (the training target at several smoothness
+// weights), `sensitivity SCENE EPS MOTIONS` (how much of the dense simulation is
 // predictable at all) and `velocity IN.h5 OUT.h5 FRAMES` (a data set with the LR field's
 // frame-to-frame change as extra static channels).
 #include <cmath>
@@ -306,8 +307,67 @@ static int runSensitivity(const std::string& sceneFile, double eps, int motions)
     return 0;
 }
 
+/// `smooth SCENES DENSE`: the least-squares target at several smoothness weights on the in-range
+/// benchmark scenes: its position error after the post-process, and how far it is from the
+/// bilinear field (RMS over the supported texels, mm), i.e. how much a network must add.
+static int runSmooth(int scenes, int denseCount) {
+    ProceduralOptions o;
+    o.denseStrands = uint32_t(denseCount);
+    const double lambdas[] = {1e-3, 1e-2, 1e-1, 1.0, 10.0};
+    constexpr int L = 5;
+    double sumErr[L + 1] = {0}, sumRes[L] = {0};
+    for (int i = 0; i < scenes; ++i) {
+        PreparedScene p = prepareProceduralScene(sampleSceneSpec(DataSplit::Bench, MotionRange::InRange, i, 1, o));
+        PairedFrames f = simulatePaired(p.scene.desc, p.groom, &p.colliders);
+        const Upres& up = *p.groom.upres;
+        const SrStaticFeatures feat = srStaticFeatures(up);
+        const size_t T = feat.support.size();
+        const GeometryImage* current = nullptr;
+        SuperResolve pass([&](const GeometryImage&, const Upres&, const SrGuideFrame*) { return *current; });
+        DenseFrames post(p.scene.desc, p.groom, &p.colliders, DenseMethod::parse("sr"), pass);
+        std::vector<PositionErrorAccumulator> acc = makeAccumulators(p.groom, L + 1);
+        std::vector<std::unique_ptr<SrTargetBuilder>> tb;
+        for (double l : lambdas) tb.push_back(std::make_unique<SrTargetBuilder>(up, l));
+        double se[L] = {0}, n = 0;
+        for (size_t k = 1; k < f.frames(); ++k) {
+            const int frame = f.firstFrame + int(k);
+            const RigidTransform& h = f.heads[k];
+            const GeometryImage bil = up.upsample(up.lrDeformation(f.guides[k], h));
+            for (int m = 0; m < L; ++m) {
+                GeometryImage t = hrFieldImage(up, tb[size_t(m)]->target(f.dense[k], h));
+                acc[size_t(m)].add(post.postProcessed(frame, up.fromField(t, f.guides[k], h)), f.dense[k]);
+                for (size_t c = 0; c < size_t(t.channels); ++c)
+                    for (size_t x = 0; x < T; ++x)
+                        if (feat.support[x]) {
+                            const double d = t.data[c * T + x] - bil.data[c * T + x];
+                            se[m] += d * d;
+                            if (m == 0) n += 1;
+                        }
+            }
+            acc[L].add(post.postProcessed(frame, up.fromField(bil, f.guides[k], h)), f.dense[k]);
+        }
+        std::printf("scene %d:", i);
+        for (int m = 0; m <= L; ++m) {
+            const double e = acc[size_t(m)].result().mean * 1e3;
+            sumErr[m] += e / scenes;
+            std::printf(" %.2f", e);
+            if (m < L) {
+                sumRes[m] += std::sqrt(se[m] / n) * 1e3 / scenes;
+                std::printf(" (res %.2f)", std::sqrt(se[m] / n) * 1e3);
+            }
+        }
+        std::printf("\n");
+        std::fflush(stdout);
+    }
+    std::printf("| smoothness | perfect field after post-process, mean mm | RMS target - bilinear, mm |\n|---|---|---|\n");
+    for (int m = 0; m < L; ++m) std::printf("| %g | %.2f | %.2f |\n", lambdas[m], sumErr[m], sumRes[m]);
+    std::printf("| bilinear | %.2f | 0 |\n", sumErr[L]);
+    return 0;
+}
+
 int main(int argc, char** argv) {
     using namespace hairsr::cli;
+    if (argc > 3 && std::string(argv[1]) == "smooth") return runSmooth(std::atoi(argv[2]), std::atoi(argv[3]));
     if (argc > 4 && std::string(argv[1]) == "sensitivity")
         return runSensitivity(argv[2], std::atof(argv[3]), std::atoi(argv[4]));
     if (argc > 4 && std::string(argv[1]) == "velocity") return runVelocityData(argv[2], argv[3], std::atoi(argv[4]));

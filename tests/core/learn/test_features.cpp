@@ -71,6 +71,28 @@ TEST(SrFeatures, ShapesAndClosedFormChannels) {
         if (up.hrMask()[t]) EXPECT_GT(f.stat[12 * T + t], 0.0f) << "rest length at texel " << t;
         else EXPECT_EQ(f.support[t], 0.0f);
     }
+    // Channels 18..29: the guide-interpolated rest shape. Its tip (27..29) is a chord of the
+    // interpolated guide, no longer than the interpolated guide length (12 minus 13), and
+    // adding the dense strand's difference (9..11) gives a chord of the dense strand, no longer
+    // than its rest length (12): averages of chords are no longer than averages of lengths.
+    size_t checked = 0;
+    for (size_t t = 0; t < T; ++t) {
+        if (!f.support[t]) continue;
+        auto ch = [&](int c) { return double(f.stat[size_t(c) * T + t]); };
+        const double guideTip = std::sqrt(ch(27) * ch(27) + ch(28) * ch(28) + ch(29) * ch(29));
+        const double ownTip = std::sqrt(std::pow(ch(27) + ch(9), 2) + std::pow(ch(28) + ch(10), 2) + std::pow(ch(29) + ch(11), 2));
+        EXPECT_GT(guideTip, 0.1 * (ch(12) - ch(13))) << "texel " << t;
+        EXPECT_LE(guideTip, (ch(12) - ch(13)) * (1 + 1e-4)) << "texel " << t;
+        EXPECT_LE(ownTip, ch(12) * (1 + 1e-4)) << "texel " << t;
+        ++checked;
+    }
+    EXPECT_GT(checked, T / 4);
+    // The first feature set is the first 18 channels of the current one.
+    SrStaticFeatures v1 = srStaticFeatures(up, kSrStaticChannelsV1);
+    ASSERT_EQ(v1.stat.size(), size_t(kSrStaticChannelsV1) * T);
+    EXPECT_TRUE(std::equal(v1.stat.begin(), v1.stat.end(), f.stat.begin()));
+    EXPECT_EQ(srShapeConfig(v1).staticChannels, kSrStaticChannelsV1);
+    EXPECT_THROW(srStaticFeatures(up, 20), ValueError);
     SrSample s = srSample(up, f, fixture().frames.guides[3], fixture().frames.heads[3]);
     EXPECT_NO_THROW(s.validate("test", false));
     SrConfig c = srShapeConfig(f);
@@ -189,7 +211,18 @@ TEST(SrFeatures, DatasetRoundTripAndModelMismatch) {
             EXPECT_NEAR(hr4.data[size_t(k) * texels + t], bil[size_t(k) * texels + t], 1e-5);
             EXPECT_NEAR(hr4.data[size_t(3 * (P - 1) + k) * texels + t], bil[size_t(3 * (P - 1) + k) * texels + t], 1e-5);
         }
+    // A model of the first feature set (18 static channels) gets that set: a randomly
+    // initialised one (last layer not zero) gives the same field as on a sample built with it.
+    SrConfig v1 = c;
+    v1.staticChannels = kSrStaticChannelsV1;
+    v1.zeroInitLast = false;
+    auto v1Model = std::make_shared<SrModel>(SrModel::create(v1, 5));
+    const GeometryImage hrV1 = makeSrStage(v1Model, up, 1)(lr, up);
+    EXPECT_EQ(hrV1.data, v1Model->predict(srSample(srStaticFeatures(up, kSrStaticChannelsV1), lr)));
     SrConfig wrong = c;
+    wrong.staticChannels = 20;  // neither feature set
+    EXPECT_THROW(makeSrStage(std::make_shared<SrModel>(SrModel::create(wrong, 1)), up), ModelError);
+    wrong = c;
     wrong.channels = 25;  // not three per sample
     EXPECT_THROW(makeSrStage(std::make_shared<SrModel>(SrModel::create(wrong, 1)), up), ModelError);
     wrong = c;

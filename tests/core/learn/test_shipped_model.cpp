@@ -27,7 +27,7 @@ TEST(ShippedModel, ConfigFitsTheExampleScenes) {
     EXPECT_EQ(c.lrWidth, 16);
     EXPECT_EQ(c.lrHeight, 16);
     EXPECT_EQ(c.mean.size(), 48u);
-    EXPECT_EQ(c.staticMean.size(), size_t(kSrStaticChannels));
+    EXPECT_EQ(c.staticMean.size(), size_t(c.staticChannels));
     EXPECT_LT(std::filesystem::file_size(modelFile()), 8u << 20);
 }
 
