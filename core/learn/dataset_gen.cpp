@@ -35,7 +35,9 @@ private:
 }  // namespace
 
 PairedFrames simulatePaired(const SceneDesc& scene, const GroomSetup& groom, ColliderSet* colliders,
-                            Progress* progress) {
+                            Progress* progress, int denseSubsteps) {
+    if (denseSubsteps < 0 || denseSubsteps > 1000)
+        throw ValueError("paired simulation: dense substeps = " + std::to_string(denseSubsteps) + " must be in [0, 1000]");
     InnerProgress inner(progress);
     PairedFrames out;
     out.firstFrame = scene.frameStart;
@@ -48,7 +50,9 @@ PairedFrames simulatePaired(const SceneDesc& scene, const GroomSetup& groom, Col
                   &inner);
     out.guideSimMs = secondsSince(t0) * 1000;
     t0 = std::chrono::steady_clock::now();
-    runSimulation(scene, groom.dense, colliders, scene.frameStart, scene.frameEnd,
+    SceneDesc denseScene = scene;
+    if (denseSubsteps > 0) denseScene.sim.substeps = denseSubsteps;
+    runSimulation(denseScene, groom.dense, colliders, scene.frameStart, scene.frameEnd,
                   [&](int, const std::vector<Vec3f>& p, const std::vector<Vec3f>&) { out.dense.push_back(p); }, &inner);
     out.denseSimMs = secondsSince(t0) * 1000;
     if (out.dense.size() != out.guides.size())
@@ -82,6 +86,8 @@ void DatasetOptions::validate() const {
         throw ValueError("dataset: scenes = " + std::to_string(scenes) + " must be in [1, 100000]");
     if (!(smoothness > 0) || !std::isfinite(smoothness))
         throw ValueError("dataset: smoothness = " + std::to_string(smoothness) + " must be > 0");
+    if (denseSubsteps < 0 || denseSubsteps > 1000)
+        throw ValueError("dataset: dense substeps = " + std::to_string(denseSubsteps) + " must be in [0, 1000]");
     sizes.validate();
 }
 
@@ -97,7 +103,7 @@ SrDataset generateDataset(const DatasetOptions& o, Progress* progress, DatasetRe
         PreparedScene p = prepareProceduralScene(sampleSceneSpec(o.split, o.range, i, o.seed, o.sizes), progress);
         rep.setupSeconds += secondsSince(ts);
         ts = std::chrono::steady_clock::now();
-        PairedFrames frames = simulatePaired(p.scene.desc, p.groom, &p.colliders, progress);
+        PairedFrames frames = simulatePaired(p.scene.desc, p.groom, &p.colliders, progress, o.denseSubsteps);
         rep.simSeconds += secondsSince(ts);
         ts = std::chrono::steady_clock::now();
         appendSamples(*p.groom.upres, frames, data, kSrStaticChannels, o.smoothness);

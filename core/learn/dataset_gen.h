@@ -30,8 +30,11 @@ struct PairedFrames {
 
 /// Runs the guide and the dense simulation of `scene` (frames frameStart..frameEnd).
 /// `colliders` may be null. Reports "sim" through `progress` only for cancel/warnings.
+/// `denseSubsteps` > 0 runs the dense simulation (the reference) at that many substeps instead
+/// of the scene's, the guides staying at the scene's: a converged reference for guides
+/// simulated as cheaply as in production.
 PairedFrames simulatePaired(const SceneDesc& scene, const GroomSetup& groom, ColliderSet* colliders,
-                            Progress* progress = nullptr);
+                            Progress* progress = nullptr, int denseSubsteps = 0);
 
 /// A procedural scene made ready to simulate and upres.
 struct PreparedScene {
@@ -54,6 +57,7 @@ struct DatasetOptions {
     uint64_t seed = 1;
     ProceduralOptions sizes;
     double smoothness = kSrTargetSmoothness;  ///< of the target (SrTargetBuilder), > 0
+    int denseSubsteps = 0;  ///< substeps of the dense reference simulation (0 = the scene's)
     void validate() const;
 };
 

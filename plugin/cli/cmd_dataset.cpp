@@ -22,6 +22,7 @@ struct DatasetArgs {
     unsigned dense = 1500, samples = 16;
     uint64_t seed = 1;
     double smoothness = kSrTargetSmoothness;
+    int denseSubsteps = 0;
 };
 
 int runDataset(const DatasetArgs& a, const GlobalOptions& g) {
@@ -35,6 +36,7 @@ int runDataset(const DatasetArgs& a, const GlobalOptions& g) {
     o.scenes = a.scenes;
     o.seed = a.seed;
     o.smoothness = a.smoothness;
+    o.denseSubsteps = a.denseSubsteps;
     o.sizes.denseStrands = a.dense;
     o.sizes.samples = a.samples;
     o.sizes.frames = a.frames;
@@ -66,6 +68,9 @@ void registerDataset(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--scenes", a->scenes, "scenes (grooms x motions)")->check(CLI::Range(1, 100000));
     cmd->add_option("--frames", a->frames, "frames per scene (24 fps)")->check(CLI::Range(2, 100000));
     cmd->add_option("--seed", a->seed, "seed of the scene family");
+    cmd->add_option("--dense-substeps", a->denseSubsteps, "substeps of the dense reference simulation (0 = the "
+                                                         "scene's, as the guides): a converged reference")
+        ->check(CLI::Range(0, 1000));
     cmd->add_option("--smoothness", a->smoothness, "smoothness of the least-squares target field (relative "
                                                    "weight; larger = smoother, closer to bilinear)")
         ->check(CLI::PositiveNumber)

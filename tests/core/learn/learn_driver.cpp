@@ -2,7 +2,8 @@
 // Development driver of core/learn: `dataset` / `train` (the same code as `hairsr dataset` /
 // `hairsr train`, usable while the hairsr binary does not link) and
 // `eval SCENES DENSE MODEL...` (the table of docs/model.md; a model given as noguide:FILE runs
-// without the exact guide values at guide texels, atroot:FILE with GuideValues::AtRoot),
+// without the exact guide values at guide texels, atroot:FILE with GuideValues::AtRoot;
+// reference:N simulates the dense reference at N substeps),
 // `diag SCENE MODEL [MOTIONS FRAMES SEED]` (where a model's field error goes on a scene's
 // held-out motions), `groom SCENE COUNT FRAMES MODEL...` (groom-trained models under the benchmark
 // motion ranges), `modes SCENES DENSE` (the field modes' perfect and bilinear fields on
@@ -29,7 +30,7 @@
 
 using namespace hairsr;
 
-static int runEval(int scenes, int dense, const std::vector<std::string>& models) {
+static int runEval(int scenes, int dense, const std::vector<std::string>& models, int referenceSubsteps) {
     ProceduralOptions o;
     o.denseStrands = uint32_t(dense);
     std::printf("| motions | method | mean mm | p95 mm | mean %% len | p95 %% len | ms/frame |\n|---|---|---|---|---|---|---|\n");
@@ -39,7 +40,7 @@ static int runEval(int scenes, int dense, const std::vector<std::string>& models
         std::map<std::string, std::vector<double>> ms;
         for (int i = 0; i < scenes; ++i) {
             PreparedScene p = prepareProceduralScene(sampleSceneSpec(DataSplit::Bench, r, i, 1, o));
-            PairedFrames f = simulatePaired(p.scene.desc, p.groom, &p.colliders);
+            PairedFrames f = simulatePaired(p.scene.desc, p.groom, &p.colliders, nullptr, referenceSubsteps);
             std::vector<EvalMethod> m;
             for (std::string file : models) {
                 // "noguide:FILE": the same model without the exact guide values at guide texels;
@@ -371,10 +372,16 @@ int main(int argc, char** argv) {
     if (argc > 4 && std::string(argv[1]) == "sensitivity")
         return runSensitivity(argv[2], std::atof(argv[3]), std::atoi(argv[4]));
     if (argc > 4 && std::string(argv[1]) == "velocity") return runVelocityData(argv[2], argv[3], std::atoi(argv[4]));
-    if (argc > 1 && std::string(argv[1]) == "eval") {
+    if (argc > 3 && std::string(argv[1]) == "eval") {
+        // "reference:N" among the models: the dense reference simulated at N substeps.
         std::vector<std::string> models;
-        for (int i = 4; i < argc; ++i) models.push_back(argv[i]);
-        return runEval(std::atoi(argv[2]), std::atoi(argv[3]), models);
+        int referenceSubsteps = 0;
+        for (int i = 4; i < argc; ++i) {
+            const std::string m = argv[i];
+            if (m.rfind("reference:", 0) == 0) referenceSubsteps = std::atoi(m.c_str() + 10);
+            else models.push_back(m);
+        }
+        return runEval(std::atoi(argv[2]), std::atoi(argv[3]), models, referenceSubsteps);
     }
     if (argc > 5 && std::string(argv[1]) == "groom") {
         std::vector<std::string> models(argv + 5, argv + argc);

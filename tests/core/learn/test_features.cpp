@@ -140,6 +140,26 @@ TEST(SrFeatures, TargetFieldReproducesTheDenseSimulation) {
     }
 }
 
+TEST(SrFeatures, ADenseReferenceAtMoreSubstepsLeavesTheGuidesAsTheyWere) {
+    const Fixture& x = fixture();
+    // The colliders are posed anew from the scene's head motion every frame of a simulation.
+    PairedFrames fine = simulatePaired(x.scene.scene.desc, x.scene.groom, const_cast<ColliderSet*>(&x.scene.colliders),
+                                       nullptr, 4 * x.scene.scene.desc.sim.substeps);
+    ASSERT_EQ(fine.frames(), x.frames.frames());
+    EXPECT_EQ(fine.guides, x.frames.guides);  // the guides keep the scene's substeps
+    double moved = 0;
+    const size_t last = fine.frames() - 1;
+    for (size_t k = 0; k < fine.dense[last].size(); ++k) moved = std::max(moved, double(distance(fine.dense[last][k], x.frames.dense[last][k])));
+    EXPECT_GT(moved, 1e-4) << "the dense reference was not re-simulated";
+    EXPECT_THROW(simulatePaired(x.scene.scene.desc, x.scene.groom, nullptr, nullptr, -1), ValueError);
+    DatasetOptions o;
+    o.denseSubsteps = 1001;
+    EXPECT_THROW(o.validate(), ValueError);
+    o.denseSubsteps = 0;
+    o.smoothness = 0;
+    EXPECT_THROW(o.validate(), ValueError);
+}
+
 TEST(SrFeatures, RigidMotionGivesAZeroTarget) {
     const Fixture& x = fixture();
     const Upres& up = *x.scene.groom.upres;
