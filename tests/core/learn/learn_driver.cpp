@@ -3,7 +3,7 @@
 // `hairsr train`, usable while the hairsr binary does not link) and
 // `eval SCENES DENSE MODEL...` (the table of docs/model.md; a model given as noguide:FILE runs
 // without the exact guide values at guide texels, atroot:FILE with GuideValues::AtRoot;
-// reference:N simulates the dense reference at N substeps),
+// reference:N simulates the dense reference at N substeps, guides:N the scene at N),
 // `diag SCENE MODEL [MOTIONS FRAMES SEED]` (where a model's field error goes on a scene's
 // held-out motions), `groom SCENE COUNT FRAMES MODEL...` (groom-trained models under the benchmark
 // motion ranges), `modes SCENES DENSE` (the field modes' perfect and bilinear fields on
@@ -30,7 +30,8 @@
 
 using namespace hairsr;
 
-static int runEval(int scenes, int dense, const std::vector<std::string>& models, int referenceSubsteps) {
+static int runEval(int scenes, int dense, const std::vector<std::string>& models, int referenceSubsteps,
+                   int guideSubsteps) {
     ProceduralOptions o;
     o.denseStrands = uint32_t(dense);
     std::printf("| motions | method | mean mm | p95 mm | mean %% len | p95 %% len | ms/frame |\n|---|---|---|---|---|---|---|\n");
@@ -40,6 +41,7 @@ static int runEval(int scenes, int dense, const std::vector<std::string>& models
         std::map<std::string, std::vector<double>> ms;
         for (int i = 0; i < scenes; ++i) {
             PreparedScene p = prepareProceduralScene(sampleSceneSpec(DataSplit::Bench, r, i, 1, o));
+            if (guideSubsteps > 0) p.scene.desc.sim.substeps = guideSubsteps;
             PairedFrames f = simulatePaired(p.scene.desc, p.groom, &p.colliders, nullptr, referenceSubsteps);
             std::vector<EvalMethod> m;
             for (std::string file : models) {
@@ -373,15 +375,17 @@ int main(int argc, char** argv) {
         return runSensitivity(argv[2], std::atof(argv[3]), std::atoi(argv[4]));
     if (argc > 4 && std::string(argv[1]) == "velocity") return runVelocityData(argv[2], argv[3], std::atoi(argv[4]));
     if (argc > 3 && std::string(argv[1]) == "eval") {
-        // "reference:N" among the models: the dense reference simulated at N substeps.
+        // "reference:N" among the models: the dense reference simulated at N substeps;
+        // "guides:N": the scene (guides, and the reference unless reference:N) at N substeps.
         std::vector<std::string> models;
-        int referenceSubsteps = 0;
+        int referenceSubsteps = 0, guideSubsteps = 0;
         for (int i = 4; i < argc; ++i) {
             const std::string m = argv[i];
             if (m.rfind("reference:", 0) == 0) referenceSubsteps = std::atoi(m.c_str() + 10);
+            else if (m.rfind("guides:", 0) == 0) guideSubsteps = std::atoi(m.c_str() + 7);
             else models.push_back(m);
         }
-        return runEval(std::atoi(argv[2]), std::atoi(argv[3]), models, referenceSubsteps);
+        return runEval(std::atoi(argv[2]), std::atoi(argv[3]), models, referenceSubsteps, guideSubsteps);
     }
     if (argc > 5 && std::string(argv[1]) == "groom") {
         std::vector<std::string> models(argv + 5, argv + argc);
