@@ -18,25 +18,6 @@ Quatd Quatd::fromRotationVector(const Vec3d& r) {
     return fromAxisAngle(r, a);
 }
 
-Quatd Quatd::between(const Vec3d& from, const Vec3d& to) {
-    const double c = dot(from, to);
-    const Vec3d axis = cross(from, to);
-    if (c < -1.0 + 1e-12) {
-        const Vec3d other = std::abs(from.x) < 0.9 ? Vec3d(1, 0, 0) : Vec3d(0, 1, 0);
-        return fromAxisAngle(cross(from, other), M_PI);
-    }
-    // q = (1 + c, a) / |.| is the half-angle rotation: cos(t/2) ~ 1 + c, sin(t/2) ~ |a|.
-    return Quatd{1 + c, axis.x, axis.y, axis.z}.normalized();
-}
-
-Vec3d Quatd::rotationVector() const {
-    const double sign = w < 0 ? -1.0 : 1.0;
-    const Vec3d v(x * sign, y * sign, z * sign);
-    const double s = length(v);
-    if (s < 1e-12) return v * 2.0;
-    return v * (2.0 * std::atan2(s, w * sign) / s);
-}
-
 Quatd Quatd::fromEulerXYZ(const Vec3d& r) {
     Quatd qx = fromAxisAngle({1, 0, 0}, r.x);
     Quatd qy = fromAxisAngle({0, 1, 0}, r.y);

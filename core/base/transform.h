@@ -17,11 +17,8 @@ struct Quatd {
     /// Intrinsic XYZ Euler angles in radians, as Blender's default "XYZ" rotation mode:
     /// R = Rz * Ry * Rx.
     static Quatd fromEulerXYZ(const Vec3d& radians);
-    /// Rotation of |r| radians about r (the exponential map); inverse of rotationVector().
+    /// Rotation of |r| radians about r (the exponential map).
     static Quatd fromRotationVector(const Vec3d& r);
-    /// The shortest-arc rotation carrying unit vector `from` onto unit vector `to` (about their
-    /// cross product; about an axis perpendicular to `from` when they are opposite).
-    static Quatd between(const Vec3d& from, const Vec3d& to);
 
     Quatd operator*(const Quatd& o) const;
     Quatd conjugate() const { return {w, -x, -y, -z}; }
@@ -33,8 +30,6 @@ struct Quatd {
         const Vec3d t = cross(q, v) * 2.0;
         return v + t * w + cross(q, t);
     }
-    /// Axis times angle, angle in [0, pi] (the logarithm map; q and -q give the same).
-    Vec3d rotationVector() const;
     /// Rotation matrix, row-major [3x3].
     void toMatrix(double m[9]) const;
 };

@@ -350,12 +350,11 @@ void reportHeldOut(const TrainArgs& a, const GlobalOptions& g, RunContext& ctx, 
     }
 }
 
-int runTrainScene(const TrainArgs& args, const GlobalOptions& g) {
+int runTrainScene(const TrainArgs& a, const GlobalOptions& g) {
     CliProgress progress(parseProgressMode(g.progress), g.quiet);
     progress.installSignalHandlers();
-    auto ctx = openScene(args.scene, g, progress, true, true, true);
+    auto ctx = openScene(a.scene, g, progress, true, true, true);
     const SceneDesc& desc = ctx->scene();
-    const TrainArgs& a = args;
     const Upres& up = *ctx->groom->upres;
     // The static channels of the model to fine-tune (models of the first feature set have
     // fewer), else the current feature set.
