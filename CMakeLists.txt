@@ -31,13 +31,13 @@ find_package(OpenVDB REQUIRED)
 find_package(CGAL REQUIRED)
 find_package(Torch REQUIRED)
 
-# Modules, in dependency order: base <- strand <- scene <- collide/sim/scalp/gi/sr <- pipeline <- plugin.
+# Modules, in dependency order (docs/architecture.md): core (computation) <- io (files) <- job
+# (the bake every front end shares) <- bench/suite (the method benchmark) <- plugin (the tools).
 add_subdirectory(core)
 add_subdirectory(io)
+add_subdirectory(job)
+add_subdirectory(bench)
 add_subdirectory(plugin)
-if(HAIRSR_BUILD_BENCH)
-  add_subdirectory(bench)
-endif()
 if(HAIRSR_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)

@@ -3,8 +3,6 @@
 #   base <- strand <- scene <- collide <- sim / scalp <- gi <- sr <- pipeline
 add_subdirectory(base)
 add_subdirectory(strand)
-# The simulator's parameter struct is read by the scene, so it is a module of its own.
-hairsr_module(hairsr_sim_params SOURCES sim/params.cpp PUBLIC_LIBS hairsr_base)
 add_subdirectory(scene)
 foreach(m collide sim scalp gi upres sr render pipeline learn)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}/CMakeLists.txt)

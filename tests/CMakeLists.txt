@@ -1,7 +1,8 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# The test tree mirrors the source tree: tests/core/<module>, tests/io/<module>, tests/plugin.
+# The test tree mirrors the source tree: tests/core/<module>, tests/io/<module>, tests/job,
+# tests/bench (bench/suite), tests/plugin/<tool>.
 file(GLOB _dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/core/* ${CMAKE_CURRENT_SOURCE_DIR}/io/*
-     ${CMAKE_CURRENT_SOURCE_DIR}/plugin/*)
+     ${CMAKE_CURRENT_SOURCE_DIR}/job ${CMAKE_CURRENT_SOURCE_DIR}/bench ${CMAKE_CURRENT_SOURCE_DIR}/plugin/*)
 list(SORT _dirs)
 foreach(d ${_dirs})
   if(IS_DIRECTORY ${d} AND EXISTS ${d}/CMakeLists.txt)

@@ -17,8 +17,8 @@
 #include <vector>
 
 #include "core/base/error.h"
-#include "core/sr/sr_dataset.h"
-#include "core/sr/sr_train.h"
+#include "core/learn/sr_dataset.h"
+#include "core/learn/sr_train.h"
 
 using namespace hairsr;
 

@@ -53,6 +53,14 @@ public:
     using Error::Error;
 };
 
+/// An option of a run contradicts the scene or the file system (a frame range outside the
+/// scene's, an output that would overwrite an input, an output folder that does not exist):
+/// found before any set-up; the tools report it as a usage error (exit 2).
+class UsageError : public Error {
+public:
+    using Error::Error;
+};
+
 /// A long operation was cancelled through its Progress object.
 class Cancelled : public Error {
 public:

@@ -22,6 +22,10 @@ public:
     /// strands) are finished. Called from the thread that drives the operation.
     virtual void report(const std::string& stage, int64_t done, int64_t total) {}
 
+    /// An informational line for whoever watches the run (a log line of a benchmark, say).
+    /// The default drops it; tools print it or not depending on their verbosity.
+    virtual void info(const std::string& line) {}
+
     /// Polled by long operations; returning true makes them throw hairsr::Cancelled.
     virtual bool cancelled() const { return mCancel.load(std::memory_order_relaxed); }
 

@@ -4,5 +4,5 @@
 hairsr_module(hairsr_gi
   SOURCES grid.cpp bound_strands.cpp geometry_image.cpp guide_field.cpp guide_select.cpp
           reconstruct.cpp preview.cpp
-  PUBLIC_LIBS hairsr_scalp hairsr_io_image
+  PUBLIC_LIBS hairsr_scalp
   PRIVATE_LIBS TBB::tbb Eigen3::Eigen)

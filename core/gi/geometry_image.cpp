@@ -131,21 +131,6 @@ std::vector<Vec3f> decodeDeformation(const BoundStrands& rest, const std::vector
     return decodeStrands(rest, deformation, head, "deformation", decodeStrandDeformation);
 }
 
-const char* giModeName(GiMode m) {
-    switch (m) {
-        case GiMode::Paper: return "paper";
-        case GiMode::Deformation: return "displacement";
-        case GiMode::Rotation: return "rotation";
-    }
-    return "?";
-}
-
-GiMode parseFieldMode(const std::string& name) {
-    if (name == "displacement") return GiMode::Deformation;
-    if (name == "rotation") return GiMode::Rotation;
-    throw ValueError("field mode \"" + name + "\": must be \"rotation\" or \"displacement\"");
-}
-
 namespace {
 
 /// The rotation nearest (Frobenius) to M: the orthogonal polar factor, det +1.

@@ -16,15 +16,14 @@
 #include "core/base/transform.h"
 #include "core/gi/bound_strands.h"
 #include "core/gi/grid.h"
+#include "core/scene/enums.h"
 
 namespace hairsr {
 
-enum class GiMode { Paper, Deformation, Rotation };
-
-/// "paper", "displacement" (GiMode::Deformation), "rotation".
-const char* giModeName(GiMode m);
+/// "paper", "displacement" (GiMode::Deformation), "rotation" (core/scene/enums.h).
+inline const char* giModeName(GiMode m) { return enumName(kGiModeNames, m); }
 /// Inverse of giModeName for the field modes ("displacement", "rotation"); ValueError otherwise.
-GiMode parseFieldMode(const std::string& name);
+inline GiMode parseFieldMode(const std::string& name) { return parseEnum(kFieldModeNames, name, "field mode"); }
 
 struct GeometryImage {
     int width = 0, height = 0, channels = 0;

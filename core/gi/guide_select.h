@@ -8,14 +8,10 @@
 #include <vector>
 
 #include "core/gi/grid.h"
+#include "core/scene/enums.h"
 #include "core/strand/strand_set.h"
 
 namespace hairsr {
-
-enum class GuideSelection {
-    NearestToGrid,  ///< per occupied grid cell, the strand nearest the cell centre
-    FarthestPoint   ///< greedy farthest-point sampling in UV, seeded start
-};
 
 /// round(ratio * strands), at least 1. Throws ValueError unless 0 < ratio <= 1.
 size_t guideCountForRatio(size_t strands, double ratio);

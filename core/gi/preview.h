@@ -4,7 +4,7 @@
 #pragma once
 
 #include "core/gi/geometry_image.h"
-#include "io/image/png.h"
+#include "core/base/image.h"
 
 namespace hairsr {
 

@@ -10,9 +10,10 @@
 
 #include "core/collide/collider_set.h"
 #include "core/learn/procedural.h"
-#include "core/learn/sr_features.h"
+#include "core/learn/sr_target.h"
+#include "core/sr/sr_stage.h"
 #include "core/pipeline/groom_setup.h"
-#include "core/sr/sr_dataset.h"
+#include "core/learn/sr_dataset.h"
 
 namespace hairsr {
 

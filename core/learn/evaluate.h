@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Evaluation of dense-strand methods against the full simulation (DESIGN.md section 5): per
-// sample position error |x - x_gt| (mean, p95, as % of the strand's rest length) over the
-// non-guide dense strands, every frame but the first (rest) one, with the cost per frame.
+// Evaluation of dense-strand methods against the full simulation: the position error of
+// core/learn/metrics.h over the non-guide dense strands, every frame but the first (rest) one,
+// with the cost per frame.
 #pragma once
 
 #include <cstdint>
@@ -10,39 +10,17 @@
 #include <vector>
 
 #include "core/learn/dataset_gen.h"
+#include "core/learn/metrics.h"
 #include "core/pipeline/dense_frames.h"
 
 namespace hairsr {
 
 class Progress;
 
-struct PositionError {
-    double mean = 0, p95 = 0, max = 0;  ///< scene units
-    double meanPercent = 0, p95Percent = 0;  ///< % of the strand's rest length
-    int64_t samples = 0;                ///< samples counted
-};
-
-/// Collects per-sample errors of many frames.
-class PositionErrorAccumulator {
-public:
-    /// `restLengths` [strands] total rest length; `skip` [strands] 1 = not counted (guides);
-    /// may be empty.
-    PositionErrorAccumulator(std::vector<double> restLengths, std::vector<uint8_t> skip, uint32_t samples);
-    /// Adds one frame: `pred`, `gt` [strands x samples]. Throws ValueError on a size mismatch.
-    void add(const std::vector<Vec3f>& pred, const std::vector<Vec3f>& gt);
-    PositionError result() const;
-
-private:
-    std::vector<double> mLengths;
-    std::vector<uint8_t> mSkip;
-    uint32_t mSamples;
-    std::vector<float> mErr, mPct;
-};
-
-/// One method to evaluate: `method` as DenseMethod::parse names it; `sr` for "sr".
+/// One method to evaluate; `sr` for Method::Sr.
 struct EvalMethod {
     std::string label;
-    std::string method;
+    Method method = Method::Field;
     SuperResolve sr;
     /// The Upres object to make the strands with instead of the groom's (another field mode);
     /// null = the groom's.

@@ -305,9 +305,9 @@ ProceduralScene buildScene(const ProceduralSceneSpec& spec) {
     d.sim.turbulence = spec.turbulence;
     d.upres.lrSize = spec.lrSize;
     d.upres.hrSize = spec.hrSize;
-    d.upres.groomRole = "dense";
+    d.upres.groomRole = GroomRole::Dense;
     d.upres.guideRatio = 0.1;
-    d.upres.method = "sr";
+    d.upres.method = Method::Sr;
     ColliderDesc hc;
     hc.name = "head";
     hc.shape = ColliderShape::Mesh;

@@ -14,29 +14,15 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 }
 }  // namespace
 
-DenseMethod DenseMethod::parse(const std::string& name) {
-    DenseMethod m;
-    m.name = name;
-    if (name == "sr") {
-        m.isSr = true;
-        return m;
-    }
-    try {
-        m.upres = parseUpresMethod(name);
-    } catch (const ValueError& e) {
-        throw ValueError(std::string(e.what()) + " (or sr)");
-    }
-    return m;
-}
-
 DenseFrames::DenseFrames(const SceneDesc& scene, const GroomSetup& groom, ColliderSet* colliders,
-                         DenseMethod method, SuperResolve sr)
-    : mScene(scene), mGroom(groom), mColliders(colliders), mMethod(std::move(method)), mSr(std::move(sr)) {
+                         Method method, SuperResolve sr)
+    : mScene(scene), mGroom(groom), mColliders(colliders), mMethod(method), mSr(std::move(sr)) {
     if (!groom.upres) throw ValueError("dense frames need the groom's Upres object");
+    if (!usesGuides(mMethod)) throw ValueError("dense frames: method sim simulates every strand; it is not made from guides");
     mUpres = groom.upres.get();
-    if (mMethod.isSr && !mSr) throw ModelError("method sr needs a super-resolution model");
+    if (mMethod == Method::Sr && !mSr) throw ModelError("method sr needs a super-resolution model");
     // interp and follow are the baselines as DCCs and TressFX give them: no post-process.
-    const bool raw = !mMethod.isSr && (mMethod.upres == UpresMethod::Interp || mMethod.upres == UpresMethod::Follow);
+    const bool raw = isRawBaseline(mMethod);
     mLengths = !raw;
     mCollisions = !raw && mColliders && !mColliders->empty();
     if (mCollisions) {
@@ -78,7 +64,7 @@ std::vector<Vec3f> DenseFrames::make(int frame, const std::vector<Vec3f>& guides
     auto t0 = std::chrono::steady_clock::now();
     std::vector<Vec3f> dense;
     double srMs = 0;
-    if (mMethod.isSr) {
+    if (mMethod == Method::Sr) {
         GeometryImage lr = up.lrDeformation(guides, head);
         auto ts = std::chrono::steady_clock::now();
         SrGuideFrame g;
@@ -88,7 +74,7 @@ std::vector<Vec3f> DenseFrames::make(int frame, const std::vector<Vec3f>& guides
         srMs = msSince(ts);
         dense = up.fromField(hr, guides, head);
     } else {
-        dense = up.apply(mMethod.upres, guides, head);
+        dense = up.apply(mMethod, guides, head);
     }
     const double upresMs = msSince(t0) - srMs;
     if (stats) {

@@ -74,7 +74,7 @@ GroomSetup prepareGroom(const SceneDesc& scene, const StrandSet& groomIn, const 
         g.scalpSource = "faces of the head mesh within " + std::to_string(radius) + " units of the roots";
     }
     ScalpOptions so;
-    so.method = up.parameterization == "arap" ? ParamMethod::Arap : ParamMethod::Lscm;
+    so.method = up.parameterization;
     try {
         g.scalp = Scalp::build(patch, so);
     } catch (const ParameterizationError& e) {
@@ -86,7 +86,7 @@ GroomSetup prepareGroom(const SceneDesc& scene, const StrandSet& groomIn, const 
                        " flipped triangle(s); try \"upres\": {\"parameterization\": \"arap\"}");
     checkCancelled(progress);
 
-    if (up.groomRole == "guides") {
+    if (up.groomRole == GroomRole::Guides) {
         g.guides = groom;
         g.scalp.bindRoots(g.guides);
         g.guides.isGuide.assign(g.guides.strandCount(), 1);
@@ -96,9 +96,7 @@ GroomSetup prepareGroom(const SceneDesc& scene, const StrandSet& groomIn, const 
     } else {
         g.dense = groom;
         g.scalp.bindRoots(g.dense);
-        const GuideSelection sel = up.guideSelection == "grid" ? GuideSelection::NearestToGrid
-                                                               : GuideSelection::FarthestPoint;
-        g.guideIndices = selectGuides(g.dense.rootUVs, up.guideRatio, sel, up.seed);
+        g.guideIndices = selectGuides(g.dense.rootUVs, up.guideRatio, up.guideSelection, up.seed);
         g.guides = extractGuides(g.dense, g.guideIndices);
     }
     if (g.dense.restLengths.empty()) g.dense.computeRestLengths();
@@ -109,7 +107,7 @@ GroomSetup prepareGroom(const SceneDesc& scene, const StrandSet& groomIn, const 
         UpresOptions uo;
         uo.lr = GridSpec{up.lrSize, up.lrSize};
         uo.hr = GridSpec{up.hrSize, up.hrSize};
-        uo.fieldMode = parseFieldMode(up.field);
+        uo.fieldMode = up.field;
         g.upres = std::make_unique<Upres>(g.scalp, g.guides, g.dense, uo, progress);
     }
     return g;

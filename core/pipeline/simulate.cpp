@@ -16,7 +16,7 @@ double msSince(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 SimRunStats runSimulation(const SceneDesc& scene, const StrandSet& rest, ColliderSet* colliders,
-                          int writeFirst, int writeLast, const FrameSink& sink, Progress* progress) {
+                          int writeFirst, int writeLast, const SimFrameFn& sink, Progress* progress) {
     SimRunStats st;
     writeFirst = std::max(writeFirst, scene.frameStart);
     writeLast = std::min(writeLast, scene.frameEnd);

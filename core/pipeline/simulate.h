@@ -14,7 +14,7 @@ namespace hairsr {
 
 /// Receives each written frame: the frame number, [points] positions and velocities in scene
 /// units (and units/s).
-using FrameSink = std::function<void(int frame, const std::vector<Vec3f>& positions,
+using SimFrameFn = std::function<void(int frame, const std::vector<Vec3f>& positions,
                                      const std::vector<Vec3f>& velocities)>;
 
 struct SimRunStats {
@@ -31,7 +31,7 @@ struct SimRunStats {
 /// (clamped to the scene's range). The first frame is the groom placed by the head transform
 /// at frameStart. `colliders` may be null (no collisions) and is posed per frame.
 SimRunStats runSimulation(const SceneDesc& scene, const StrandSet& rest, ColliderSet* colliders,
-                          int writeFirst, int writeLast, const FrameSink& sink,
+                          int writeFirst, int writeLast, const SimFrameFn& sink,
                           Progress* progress = nullptr);
 
 }  // namespace hairsr

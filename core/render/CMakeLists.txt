@@ -3,4 +3,4 @@
 # plot renderer (loss curves, the speed/accuracy plot), drawn with a built-in bitmap font.
 hairsr_module(hairsr_render
   SOURCES canvas.cpp bitmap_font.cpp strand_preview.cpp plot.cpp
-  PUBLIC_LIBS hairsr_strand hairsr_io_image)
+  PUBLIC_LIBS hairsr_strand)

@@ -6,7 +6,7 @@
 
 #include <cstdint>
 
-#include "io/image/png.h"
+#include "core/base/image.h"
 
 namespace hairsr {
 

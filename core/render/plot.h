@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "core/render/canvas.h"
-#include "io/image/png.h"
+#include "core/base/image.h"
 
 namespace hairsr {
 

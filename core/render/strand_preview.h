@@ -14,7 +14,7 @@
 #include "core/base/vec.h"
 #include "core/render/canvas.h"
 #include "core/strand/strand_set.h"
-#include "io/image/png.h"
+#include "core/base/image.h"
 
 namespace hairsr {
 

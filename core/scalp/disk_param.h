@@ -9,14 +9,9 @@
 #include <vector>
 
 #include "core/base/vec.h"
+#include "core/scene/enums.h"
 
 namespace hairsr {
-
-/// Which CGAL Surface_mesh_parameterization solver maps the scalp to the plane.
-enum class ParamMethod {
-    Lscm,  ///< least-squares conformal maps (Levy et al. 2002), free border, one linear solve
-    Arap   ///< as-rigid-as-possible (Liu et al. 2008), less area distortion, iterative
-};
 
 namespace detail {
 

@@ -8,8 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "core/scene/enums.h"
 #include "core/scene/motion.h"
-#include "core/sim/params.h"
+#include "core/scene/sim_params.h"
 
 namespace hairsr {
 
@@ -26,8 +27,18 @@ struct GroomSource {
 };
 
 enum class ColliderShape { Mesh, Sphere, Capsule };
+inline constexpr EnumName<ColliderShape> kColliderShapeNames[] = {
+    {ColliderShape::Mesh, "mesh", "a triangle mesh file, as a level set"},
+    {ColliderShape::Sphere, "sphere", "an analytic sphere (center, radius)"},
+    {ColliderShape::Capsule, "capsule", "an analytic capsule (segment a-b, radius)"},
+};
 /// Static: fixed in the world. Head: follows the head motion. Own: its own keyframed motion.
 enum class ColliderAttach { Static, Head, Own };
+inline constexpr EnumName<ColliderAttach> kColliderAttachNames[] = {
+    {ColliderAttach::Static, "static", "fixed in the world"},
+    {ColliderAttach::Head, "head", "follows the head motion"},
+    {ColliderAttach::Own, "own", "its own keyframed motion"},
+};
 
 struct ColliderDesc {
     std::string name;
@@ -42,21 +53,19 @@ struct ColliderDesc {
 
 /// How dense hair is made from guides (the `upres` section of a scene file).
 struct UpresSettings {
-    std::string groomRole = "dense";  ///< "dense": the groom is the dense hair, guides are
-                                      ///< chosen from it; "guides": the groom is the guides and
-                                      ///< dense strands are grown from them
-    uint32_t denseCount = 10000;      ///< strands to grow when groomRole is "guides"
+    GroomRole groomRole = GroomRole::Dense;  ///< what the groom file holds (kGroomRoleNames)
+    uint32_t denseCount = 10000;      ///< strands to grow when groomRole is Guides
     double guideRatio = 0.1;          ///< guides / dense strands when choosing guides (0, 1]
-    std::string guideSelection = "farthest";  ///< "farthest" (UV farthest-point) or "grid"
+    GuideSelection guideSelection = GuideSelection::FarthestPoint;  ///< kGuideSelectionNames
     int lrSize = 16;                  ///< low-resolution grid, texels per side
     int hrSize = 32;                  ///< high-resolution grid, texels per side (2x or 4x lr)
-    std::string method = "sr";        ///< default method of hairsr-bake / upres
-    std::string field = "displacement";  ///< what field images hold: "displacement" (root-frame
-                                         ///< offsets) or "rotation" (per-segment rotations)
+    Method method = Method::Sr;       ///< default method of hairsr-bake / upres (kMethodNames)
+    GiMode field = GiMode::Deformation;  ///< what field images hold (kFieldModeNames): root-frame
+                                         ///< offsets or per-segment rotations
     std::filesystem::path model;      ///< SR model file; empty = the shipped default model
     double scalpRadius = 0;           ///< scene units: scalp faces within this of a root when
                                       ///< the scalp is found on a head mesh; 0 = automatic
-    std::string parameterization = "lscm";  ///< "lscm" or "arap"
+    ParamMethod parameterization = ParamMethod::Lscm;  ///< kParamMethodNames
     uint64_t seed = 1;                ///< guide choice, grown roots, follow offsets
 };
 

@@ -2,5 +2,5 @@
 # The DFTL hair simulator. TBB is private to the .cpp files.
 hairsr_module(hairsr_sim
   SOURCES solver.cpp hair_grid.cpp
-  PUBLIC_LIBS hairsr_strand hairsr_collide hairsr_sim_params
+  PUBLIC_LIBS hairsr_strand hairsr_collide hairsr_scene
   PRIVATE_LIBS TBB::tbb)

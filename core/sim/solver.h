@@ -51,7 +51,7 @@
 #include "core/base/progress.h"
 #include "core/base/transform.h"
 #include "core/collide/collider_set.h"
-#include "core/sim/params.h"
+#include "core/scene/sim_params.h"
 #include "core/strand/strand_set.h"
 
 namespace hairsr {

@@ -21,7 +21,6 @@
 namespace hairsr {
 
 class Progress;
-class SrDataset;
 
 /// Version of the model file / config layout this build reads and writes.
 constexpr int kSrConfigVersion = 1;
@@ -130,13 +129,6 @@ constexpr float kSrMinUnitLength = 1e-3f;
 void srUnitMaps(const SrConfig& config, const SrSample& sample, std::vector<float>& hrUnit,
                 std::vector<float>& lrUnit);
 
-/// Masked error of a model (or of the bilinear baseline) over a data set, data units.
-struct SrError {
-    double rms = 0;       ///< sqrt(mean over masked texels and channels of (pred - hr)^2)
-    double baselineRms = 0;  ///< the same for upsampleBilinear(lr) with guide texels replaced
-    int64_t texels = 0;   ///< masked HR texels counted
-};
-
 /// A trained (or freshly initialised) network, ready for inference.
 class SrModel {
 public:
@@ -181,9 +173,6 @@ public:
     void predict(const std::vector<const SrSample*>& batch,
                  std::vector<std::vector<float>>& hrOut, Progress* progress = nullptr) const;
     std::vector<float> predict(const SrSample& sample) const;
-
-    /// Masked error of predict() and of the bilinear baseline over `data` (needs hr).
-    SrError evaluate(const SrDataset& data, Progress* progress = nullptr) const;
 
     /// Number of trainable scalars.
     int64_t parameterCount() const;

@@ -11,7 +11,6 @@
 #include <sstream>
 
 #include "core/base/atomic_file.h"
-#include "core/sr/sr_dataset.h"
 
 namespace hairsr {
 
@@ -344,42 +343,6 @@ std::vector<float> SrModel::predict(const SrSample& sample) const {
     std::vector<std::vector<float>> out;
     predict({&sample}, out);
     return std::move(out[0]);
-}
-
-SrError SrModel::evaluate(const SrDataset& data, Progress* progress) const {
-    SrError e;
-    double err = 0, base = 0, count = 0;
-    const size_t chunk = size_t(std::max(mBatch, 1));
-    for (size_t first = 0; first < data.size(); first += chunk) {
-        std::vector<const SrSample*> part;
-        for (size_t i = first; i < std::min(data.size(), first + chunk); ++i) part.push_back(&data.get(i));
-        std::vector<std::vector<float>> pred;
-        predict(part, pred, nullptr);
-        checkCancelled(progress);
-        for (size_t b = 0; b < part.size(); ++b) {
-            const SrSample& s = *part[b];
-            std::vector<float> up = upsampleBilinear(s.lr, s.channels, s.h, s.w, s.factor);
-            const size_t hw = size_t(s.hrH()) * s.hrW();
-            for (size_t k = 0; k < hw; ++k) {
-                if (!s.mask.empty() && s.mask[k] < 0.5f) continue;
-                const bool guide = !s.guideMask.empty() && s.guideMask[k] >= 0.5f;
-                for (int c = 0; c < s.channels; ++c) {
-                    const size_t i = c * hw + k;
-                    const double d = double(pred[b][i]) - s.hr[i];
-                    const double u = double(guide ? s.guideValues[i] : up[i]) - s.hr[i];
-                    err += d * d;
-                    base += u * u;
-                }
-                count += s.channels;
-                ++e.texels;
-            }
-        }
-    }
-    if (count > 0) {
-        e.rms = std::sqrt(err / count);
-        e.baselineRms = std::sqrt(base / count);
-    }
-    return e;
 }
 
 int64_t SrModel::parameterCount() const {

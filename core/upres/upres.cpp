@@ -14,8 +14,6 @@
 namespace hairsr {
 
 namespace {
-const char* const kNames[] = {"interp", "interp-ftl", "follow", "paper", "paper-tri", "delaunay", "field"};
-
 template <typename Fn>
 void forStrands(size_t n, Fn&& fn) {
     tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 64), [&](const tbb::blocked_range<size_t>& r) {
@@ -24,19 +22,9 @@ void forStrands(size_t n, Fn&& fn) {
 }
 }  // namespace
 
-const char* methodName(UpresMethod m) { return kNames[int(m)]; }
-
-std::vector<UpresMethod> allUpresMethods() {
-    return {UpresMethod::Interp, UpresMethod::InterpFtl, UpresMethod::Follow, UpresMethod::Paper,
-            UpresMethod::PaperTri, UpresMethod::Delaunay, UpresMethod::Field};
-}
-
-UpresMethod parseUpresMethod(const std::string& name) {
-    for (UpresMethod m : allUpresMethods())
-        if (name == methodName(m)) return m;
-    std::string all;
-    for (UpresMethod m : allUpresMethods()) all += std::string(all.empty() ? "" : ", ") + methodName(m);
-    throw ValueError("upres: unknown method '" + name + "' (one of " + all + ")");
+std::vector<Method> upresMethods() {
+    return {Method::Interp, Method::InterpFtl, Method::Follow, Method::Paper,
+            Method::PaperTri, Method::Delaunay, Method::Field};
 }
 
 void UpresOptions::validate() const {
@@ -224,19 +212,19 @@ std::vector<Vec3f> Upres::fromPaper(const GeometryImage& lrImg, const GeometryIm
     return out;
 }
 
-std::vector<Vec3f> Upres::apply(UpresMethod method, const std::vector<Vec3f>& guidePositions,
+std::vector<Vec3f> Upres::apply(Method method, const std::vector<Vec3f>& guidePositions,
                                 const RigidTransform& head) const {
     checkGuides(guidePositions);
     const uint32_t P = mDense.samples;
     const size_t N = mDense.count();
     // Only the methods that write here allocate (field and paper build their own output).
     std::vector<Vec3f> out;
-    if (method == UpresMethod::Interp || method == UpresMethod::InterpFtl || method == UpresMethod::Follow ||
-        method == UpresMethod::Delaunay)
+    if (method == Method::Interp || method == Method::InterpFtl || method == Method::Follow ||
+        method == Method::Delaunay)
         out.resize(N * P);
     switch (method) {
-        case UpresMethod::Interp:
-        case UpresMethod::InterpFtl:
+        case Method::Interp:
+        case Method::InterpFtl:
             forStrands(N, [&](size_t s) {
                 const Stencil& st = mDenseInterp[s];
                 const Vec3f* rest = mDense.strand(s);
@@ -250,9 +238,9 @@ std::vector<Vec3f> Upres::apply(UpresMethod method, const std::vector<Vec3f>& gu
                 }
             });
             snap(out, guidePositions);
-            if (method == UpresMethod::InterpFtl) lengthProjection(out, mDenseOffsets, mDense.restLengths);
+            if (method == Method::InterpFtl) lengthProjection(out, mDenseOffsets, mDense.restLengths);
             return out;
-        case UpresMethod::Follow:
+        case Method::Follow:
             forStrands(N, [&](size_t s) {
                 const size_t g = size_t(mFollowGuide[s]);
                 const Vec3d offset = Vec3d(mDense.strand(s)[0]) - Vec3d(mGuides.strand(g)[0]);
@@ -260,12 +248,12 @@ std::vector<Vec3f> Upres::apply(UpresMethod method, const std::vector<Vec3f>& gu
             });
             snap(out, guidePositions);
             return out;
-        case UpresMethod::Paper:
-        case UpresMethod::PaperTri: {
+        case Method::Paper:
+        case Method::PaperTri: {
             GeometryImage lr = lrPaper(guidePositions);
-            return fromPaper(lr, upsample(lr), guidePositions, method == UpresMethod::PaperTri);
+            return fromPaper(lr, upsample(lr), guidePositions, method == Method::PaperTri);
         }
-        case UpresMethod::Delaunay: {
+        case Method::Delaunay: {
             std::vector<float> d = encodeDeformation(mGuides, guidePositions, head);
             forStrands(N, [&](size_t s) {
                 const Stencil& st = mDenseGuideStencils[s];
@@ -283,10 +271,14 @@ std::vector<Vec3f> Upres::apply(UpresMethod method, const std::vector<Vec3f>& gu
             snap(out, guidePositions);
             return out;
         }
-        case UpresMethod::Field:
+        case Method::Field:
             return fromField(upsample(lrDeformation(guidePositions, head)), guidePositions, head);
+        case Method::Sim:
+        case Method::Sr:
+            break;
     }
-    throw ValueError("upres: unknown method");
+    throw ValueError(std::string("upres: method ") + methodName(method) +
+                     " is not made from guides by Upres::apply (sim simulates, sr needs the network)");
 }
 
 StrandSet Upres::makeStrands(std::vector<Vec3f> positions) const {

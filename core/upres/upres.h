@@ -28,14 +28,8 @@ namespace hairsr {
 
 class Progress;
 
-enum class UpresMethod { Interp, InterpFtl, Follow, Paper, PaperTri, Delaunay, Field };
-
-/// "interp", "interp-ftl", "follow", "paper", "paper-tri", "delaunay", "field".
-const char* methodName(UpresMethod m);
-/// Inverse of methodName; throws ValueError listing the valid names.
-UpresMethod parseUpresMethod(const std::string& name);
-/// Every method, in the order above.
-std::vector<UpresMethod> allUpresMethods();
+/// Every method Upres::apply makes (all but sim and sr), in the order above.
+std::vector<Method> upresMethods();
 
 struct UpresOptions {
     GridSpec lr{32, 32};          ///< low-resolution grid (guides)
@@ -95,7 +89,8 @@ public:
 
     /// Dense positions [dense x samples] world for one frame. Not post-processed (except
     /// interp-ftl's length projection): call postProcess() for lengths and collisions.
-    std::vector<Vec3f> apply(UpresMethod method, const std::vector<Vec3f>& guidePositions,
+    /// ValueError for Method::Sim and Method::Sr (the simulator and the network make those).
+    std::vector<Vec3f> apply(Method method, const std::vector<Vec3f>& guidePositions,
                              const RigidTransform& head) const;
 
     /// The dense rest StrandSet's per-strand data with `positions` of a frame.

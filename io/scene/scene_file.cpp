@@ -3,6 +3,7 @@
 #include "io/scene/scene_file.h"
 
 #include <cmath>
+#include <optional>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -100,6 +101,17 @@ public:
         }
         return v;
     }
+    /// A string naming one of `table`'s values.
+    template <class E, size_t N>
+    E choice(const std::string& key, const EnumName<E> (&table)[N], E def, bool required = false) {
+        const json* j = required ? &require(key) : get(key);
+        if (!j) return def;
+        if (!j->is_string()) fail(keyPath(key), std::string("expected a string, got ") + typeName(*j));
+        const std::string s = j->get<std::string>();
+        if (std::optional<E> v = findEnum(table, s)) return *v;
+        fail(keyPath(key), "must be " + enumNameList(table) + ", got \"" +
+                               (s.size() > 40 ? s.substr(0, 40) + "..." : s) + "\"");
+    }
     Vec3d vec3(const std::string& key, Vec3d def, bool required = false) {
         auto v = numbers(key, 3, required);
         return v.empty() ? def : Vec3d{v[0], v[1], v[2]};
@@ -193,29 +205,24 @@ ColliderDesc readCollider(const json& j, const std::string& path, const fs::path
     ObjectReader r(j, path, file);
     ColliderDesc c;
     c.name = r.string("name", "");
-    const std::string type = r.string("type", "", true);
-    if (type == "mesh") {
-        c.shape = ColliderShape::Mesh;
+    c.shape = r.choice("type", kColliderShapeNames, ColliderShape::Sphere, true);
+    switch (c.shape) {
+    case ColliderShape::Mesh:
         c.mesh = readMeshSource(r, "mesh", true);
-    } else if (type == "sphere") {
-        c.shape = ColliderShape::Sphere;
+        break;
+    case ColliderShape::Sphere:
         c.center = r.vec3("center", {}, true);
         c.radius = r.number("radius", 0, true);
-    } else if (type == "capsule") {
-        c.shape = ColliderShape::Capsule;
+        break;
+    case ColliderShape::Capsule:
         c.a = r.vec3("a", {}, true);
         c.b = r.vec3("b", {}, true);
         c.radius = r.number("radius", 0, true);
-    } else {
-        r.fail(r.keyPath("type"), "must be \"mesh\", \"sphere\" or \"capsule\", got \"" + type + "\"");
+        break;
     }
     if (c.shape != ColliderShape::Mesh && !(c.radius > 0))
         r.fail(r.keyPath("radius"), "must be positive (scene units)");
-    const std::string attach = r.string("attach", "head");
-    if (attach == "static") c.attach = ColliderAttach::Static;
-    else if (attach == "head") c.attach = ColliderAttach::Head;
-    else if (attach == "own") c.attach = ColliderAttach::Own;
-    else r.fail(r.keyPath("attach"), "must be \"static\", \"head\" or \"own\", got \"" + attach + "\"");
+    c.attach = r.choice("attach", kColliderAttachNames, ColliderAttach::Head);
     if (const json* m = r.get("motion")) {
         if (c.attach != ColliderAttach::Own)
             r.fail(r.keyPath("motion"), "only a collider with \"attach\": \"own\" has its own motion");
@@ -302,32 +309,24 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
     if (const json* u = r.get("upres")) {
         ObjectReader ur(*u, "upres", file);
         UpresSettings& up = s.upres;
-        up.groomRole = ur.string("groom_role", up.groomRole);
-        if (up.groomRole != "dense" && up.groomRole != "guides")
-            ur.fail("upres.groom_role", "must be \"dense\" or \"guides\", got \"" + up.groomRole + "\"");
+        up.groomRole = ur.choice("groom_role", kGroomRoleNames, up.groomRole);
         int dense = ur.integer("dense_count", int(up.denseCount));
         if (dense < 1 || dense > 50000000) ur.fail("upres.dense_count", "must be between 1 and 50,000,000");
         up.denseCount = uint32_t(dense);
         up.guideRatio = ur.number("guide_ratio", up.guideRatio);
         if (!(up.guideRatio > 0 && up.guideRatio <= 1)) ur.fail("upres.guide_ratio", "must be in (0, 1]");
-        up.guideSelection = ur.string("guide_selection", up.guideSelection);
-        if (up.guideSelection != "farthest" && up.guideSelection != "grid")
-            ur.fail("upres.guide_selection", "must be \"farthest\" or \"grid\"");
+        up.guideSelection = ur.choice("guide_selection", kGuideSelectionNames, up.guideSelection);
         up.lrSize = ur.integer("lr_size", up.lrSize);
         up.hrSize = ur.integer("hr_size", up.hrSize);
         if (up.lrSize < 2 || up.lrSize > 1024) ur.fail("upres.lr_size", "must be between 2 and 1024 texels");
         if (up.hrSize != 2 * up.lrSize && up.hrSize != 4 * up.lrSize)
             ur.fail("upres.hr_size", "must be 2 or 4 times upres.lr_size (" + std::to_string(up.lrSize) + ")");
-        up.method = ur.string("method", up.method);
-        up.field = ur.string("field", up.field);
-        if (up.field != "rotation" && up.field != "displacement")
-            ur.fail("upres.field", "must be \"rotation\" or \"displacement\", got \"" + up.field + "\"");
+        up.method = ur.choice("method", kMethodNames, up.method);
+        up.field = ur.choice("field", kFieldModeNames, up.field);
         up.model = ur.filePath("model", false);
         up.scalpRadius = ur.number("scalp_radius", up.scalpRadius);
         if (up.scalpRadius < 0) ur.fail("upres.scalp_radius", "must be >= 0 (scene units; 0 = automatic)");
-        up.parameterization = ur.string("parameterization", up.parameterization);
-        if (up.parameterization != "lscm" && up.parameterization != "arap")
-            ur.fail("upres.parameterization", "must be \"lscm\" or \"arap\"");
+        up.parameterization = ur.choice("parameterization", kParamMethodNames, up.parameterization);
         int seed = ur.integer("seed", int(up.seed));
         if (seed < 0) ur.fail("upres.seed", "must be >= 0");
         up.seed = uint64_t(seed);
@@ -391,18 +390,18 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
         if (!c.name.empty()) jc["name"] = c.name;
         switch (c.shape) {
         case ColliderShape::Mesh:
-            jc["type"] = "mesh";
             jc["mesh"] = relPath(c.mesh.path, base);
             if (!c.mesh.object.empty()) jc["object"] = c.mesh.object;
             break;
         case ColliderShape::Sphere:
-            jc["type"] = "sphere"; jc["center"] = vecJson(c.center); jc["radius"] = c.radius;
+            jc["center"] = vecJson(c.center); jc["radius"] = c.radius;
             break;
         case ColliderShape::Capsule:
-            jc["type"] = "capsule"; jc["a"] = vecJson(c.a); jc["b"] = vecJson(c.b); jc["radius"] = c.radius;
+            jc["a"] = vecJson(c.a); jc["b"] = vecJson(c.b); jc["radius"] = c.radius;
             break;
         }
-        jc["attach"] = c.attach == ColliderAttach::Static ? "static" : c.attach == ColliderAttach::Head ? "head" : "own";
+        jc["type"] = enumName(kColliderShapeNames, c.shape);
+        jc["attach"] = enumName(kColliderAttachNames, c.attach);
         if (c.attach == ColliderAttach::Own) jc["motion"] = motionJson(c.motion);
         cols.push_back(jc);
     }
@@ -412,10 +411,17 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
     s.sim.visitFields(SimFieldWriter{sim});
     j["sim"] = sim;
     const UpresSettings& up = s.upres;
-    j["upres"] = {{"groom_role", up.groomRole}, {"dense_count", up.denseCount}, {"guide_ratio", up.guideRatio},
-                  {"guide_selection", up.guideSelection}, {"lr_size", up.lrSize}, {"hr_size", up.hrSize},
-                  {"method", up.method}, {"field", up.field}, {"scalp_radius", up.scalpRadius},
-                  {"parameterization", up.parameterization}, {"seed", up.seed}};
+    j["upres"] = {{"groom_role", enumName(kGroomRoleNames, up.groomRole)},
+                  {"dense_count", up.denseCount},
+                  {"guide_ratio", up.guideRatio},
+                  {"guide_selection", enumName(kGuideSelectionNames, up.guideSelection)},
+                  {"lr_size", up.lrSize},
+                  {"hr_size", up.hrSize},
+                  {"method", enumName(kMethodNames, up.method)},
+                  {"field", enumName(kFieldModeNames, up.field)},
+                  {"scalp_radius", up.scalpRadius},
+                  {"parameterization", enumName(kParamMethodNames, up.parameterization)},
+                  {"seed", up.seed}};
     if (!up.model.empty()) j["upres"]["model"] = relPath(up.model, base);
     if (!s.output.empty()) j["output"] = relPath(s.output, base);
     return j.dump(2) + "\n";

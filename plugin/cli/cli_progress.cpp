@@ -15,13 +15,10 @@ extern "C" void onSignal(int) {
 }
 }  // namespace
 
-ProgressMode parseProgressMode(const std::string& s) {
-    if (s == "auto") return ProgressMode::Auto;
-    if (s == "bar") return ProgressMode::Bar;
-    if (s == "plain") return ProgressMode::Plain;
-    if (s == "json") return ProgressMode::Json;
-    if (s == "none") return ProgressMode::None;
-    throw std::invalid_argument("--progress must be auto, bar, plain, json or none, not '" + s + "'");
+std::string progressModeList() {
+    std::string s = "progress output on stderr:";
+    for (const auto& m : kProgressModeNames) s += std::string(" ") + m.name + " (" + m.help + ")";
+    return s;
 }
 
 std::string jsonEscape(const std::string& s) {

@@ -16,13 +16,23 @@
 #include <chrono>
 #include <string>
 
+#include "core/base/enum_names.h"
 #include "core/base/progress.h"
 
 namespace hairsr::cli {
 
 enum class ProgressMode { Auto, Bar, Plain, Json, None };
-/// Parses auto|bar|plain|json|none; throws std::invalid_argument otherwise.
-ProgressMode parseProgressMode(const std::string& s);
+inline constexpr EnumName<ProgressMode> kProgressModeNames[] = {
+    {ProgressMode::Auto, "auto", "bar on a terminal, plain otherwise"},
+    {ProgressMode::Bar, "bar", "one line redrawn in place"},
+    {ProgressMode::Plain, "plain", "one line per report, rate-limited"},
+    {ProgressMode::Json, "json", "one JSON object per line, for hosts (the Blender add-on, a farm)"},
+    {ProgressMode::None, "none", "nothing but errors"},
+};
+/// Parses auto|bar|plain|json|none; throws ValueError otherwise.
+inline ProgressMode parseProgressMode(const std::string& s) { return parseEnum(kProgressModeNames, s, "--progress"); }
+/// "progress output: auto (...), bar (...), ..." for --help.
+std::string progressModeList();
 
 class CliProgress : public Progress {
 public:
@@ -35,7 +45,7 @@ public:
     /// Final event (json mode) so hosts know the run ended and how.
     void finish(bool ok, const std::string& output, const std::string& error = "");
     /// An informational line on stderr (suppressed in json and none modes).
-    void info(const std::string& line);
+    void info(const std::string& line) override;
     ProgressMode mode() const { return mMode; }
     double elapsedSeconds() const;
 

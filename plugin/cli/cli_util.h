@@ -2,29 +2,13 @@
 // Small helpers shared by the command-line tools.
 #pragma once
 
-#include <chrono>
 #include <string>
 #include <tuple>
-#include <utility>
 #include <vector>
 
+#include "core/base/stopwatch.h"
+
 namespace hairsr::cli {
-
-/// Parses "A-B" or "A" into an inclusive frame range; throws std::invalid_argument.
-std::pair<int, int> parseFrameRange(const std::string& s);
-
-/// Wall-clock stopwatch for --stats.
-class Stopwatch {
-public:
-    Stopwatch() : mStart(std::chrono::steady_clock::now()) {}
-    double ms() const {
-        return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - mStart).count();
-    }
-    void restart() { mStart = std::chrono::steady_clock::now(); }
-
-private:
-    std::chrono::steady_clock::time_point mStart;
-};
 
 /// Peak resident set size of this process, MiB (from /proc/self/status VmHWM).
 double peakRssMb();

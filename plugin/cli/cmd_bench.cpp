@@ -8,7 +8,8 @@
 
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
-#include "plugin/cli/bench_run.h"
+#include "bench/suite/bench_run.h"
+#include "plugin/cli/cli_progress.h"
 #include "plugin/cli/commands.h"
 
 namespace hairsr::cli {
@@ -68,11 +69,20 @@ void prepareOptions(BenchArgs& a, const GlobalOptions& g, const std::string& com
         o.sizes = {4000};
         if (!framesGiven) o.frames = 8;
         o.scenes = 1;
-        o.methods = {"sim", "interp", "interp-ftl", "follow", "paper", "field", "sr"};
+        o.methods = {Method::Sim, Method::Interp, Method::InterpFtl, Method::Follow, Method::Paper, Method::Field, Method::Sr};
         o.substepCandidates = {4, 8, 16};
     }
     if (!a.sizes.empty()) o.sizes = parseList<uint32_t>(a.sizes, "--sizes");
-    if (!a.methods.empty()) o.methods = parseList<std::string>(a.methods, "--methods");
+    if (!a.methods.empty()) {
+        o.methods.clear();
+        for (const std::string& name : parseList<std::string>(a.methods, "--methods")) {
+            try {
+                o.methods.push_back(parseEnum(kMethodNames, name, "--methods"));
+            } catch (const ValueError& e) {
+                throw CLI::ValidationError(e.what());
+            }
+        }
+    }
     if (!a.substeps.empty()) o.substepCandidates = parseList<int>(a.substeps, "--substeps");
     if (!a.models.empty())
         for (auto& item : parseList<std::string>(a.models, "--models")) {
@@ -118,7 +128,6 @@ void registerBench(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--sizes", a->sizes, "dense strand counts, comma-separated (default 4000,16000,100000)");
     cmd->add_option("--frames", a->opt.frames, "frames per scene (>= 3; default 24)");
     cmd->add_option("--scenes", a->opt.scenes, "held-out scenes (default 1)");
-    cmd->add_option("--scene-source", a->opt.sceneSource, "procedural (the training family's bench split) or builtin");
     cmd->add_option("--samples", a->opt.samples, "points per strand (default 32)");
     cmd->add_option("--guides", a->opt.guides, "guides chosen from each dense groom (default 256)");
     cmd->add_option("--lr-size", a->opt.lrSize, "LR grid texels per side (default 16)");

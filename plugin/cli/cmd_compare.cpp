@@ -10,7 +10,7 @@
 
 #include "core/base/error.h"
 #include "io/alembic/curve_cache.h"
-#include "plugin/cli/bench_metrics.h"
+#include "bench/suite/bench_metrics.h"
 #include "plugin/cli/cli_progress.h"
 #include "plugin/cli/commands.h"
 

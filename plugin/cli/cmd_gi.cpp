@@ -7,9 +7,10 @@
 #include "core/base/error.h"
 #include "core/gi/preview.h"
 #include "io/image/png.h"
-#include "plugin/cli/guide_source.h"
+#include "core/sr/sr_stage.h"
+#include "job/bake_options.h"
+#include "job/guide_frames.h"
 #include "plugin/cli/run_context.h"
-#include "plugin/cli/sr_bridge.h"
 
 namespace hairsr::cli {
 
@@ -29,9 +30,9 @@ int runGi(const GiArgs& a, const GlobalOptions& g) {
     std::vector<Vec3f> gp;
     int frame = desc.frameStart;
     if (!a.guides.empty()) {
-        GuideCache cache(a.guides, *ctx->groom);
-        frame = a.frame >= 0 ? a.frame : cache.firstFrame();
-        cache.read(frame, gp);
+        auto cache = cachedGuides(a.guides, desc, *ctx->groom);
+        frame = a.frame >= 0 ? a.frame : cache->firstFrame();
+        cache->run(frame, frame, [&](int, const std::vector<Vec3f>& p) { gp = p; }, &progress);
     } else {
         gp = ctx->groom->guides.positions;
     }
@@ -44,7 +45,10 @@ int runGi(const GiArgs& a, const GlobalOptions& g) {
     } else if (a.mode == "deformation") {
         img = up.lrDeformation(gp, head);
         if (a.res == "hr") img = up.upsample(img);
-        else if (a.res == "sr") img = makeSuperResolve(a.model.empty() ? desc.upres.model : std::filesystem::path(a.model), up)(img, up);
+        else if (a.res == "sr") {
+            auto model = std::make_shared<SrModel>(SrModel::load(resolveModel(a.model, desc)));
+            img = makeSrStage(model, up, g.threads)(img, up);
+        }
     } else {
         throw ValueError("--mode must be paper or deformation, not '" + a.mode + "'");
     }

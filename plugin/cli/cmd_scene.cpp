@@ -3,16 +3,21 @@
 #include <cstdio>
 
 #include "core/base/error.h"
-#include "io/curves/curve_formats.h"
-#include "io/mesh/mesh_import.h"
+#include "core/pipeline/groom_setup.h"
+#include "io/scene/scene_data.h"
 #include "io/scene/scene_file.h"
+#include "job/bake_job.h"
+#include "plugin/cli/cli_progress.h"
 #include "plugin/cli/commands.h"
 
 namespace hairsr::cli {
 
 namespace {
 
-int runSceneCheck(const std::string& file, bool load) {
+/// `scene check` is the bake's own set-up (job/bake_job.h) without the frames: everything a
+/// bake of this scene would reject before its first frame is rejected here, with the same
+/// message. A usage error of the bake is a fault of the scene here (exit 1).
+int runSceneCheck(const std::string& file, bool load, const GlobalOptions& g) {
     SceneDesc s = loadScene(file);
     auto missing = missingSceneFiles(s);
     if (!missing.empty()) {
@@ -20,23 +25,31 @@ int runSceneCheck(const std::string& file, bool load) {
         for (auto& m : missing) all += (all.empty() ? "" : "; ") + m;
         throw IoError(file + ": missing files: " + all);
     }
-    size_t strands = 0, scalpTris = 0;
-    if (load) {
-        CurveFormat f = parseCurveFormat(s.groom.format);
-        StrandSet groom = readCurves(s.groom.path, f, s.groom.unitScale);
-        strands = groom.strandCount();
-        if (strands == 0) throw ValueError(s.groom.path.string() + ": the groom has no strands");
-        if (!s.scalp.empty()) {
-            TriMesh m = readMesh(s.scalp.path, s.scalp.object);
-            scalpTris = m.triangleCount();
-        }
-        for (size_t i = 0; i < s.colliders.size(); ++i)
-            if (s.colliders[i].shape == ColliderShape::Mesh)
-                readMesh(s.colliders[i].mesh.path, s.colliders[i].mesh.object);
+    std::printf("%s: ", file.c_str());
+    if (!load) {
+        std::printf("ok (keys and files; scene version %d, frames %d-%d at %g fps, %zu colliders)\n", kSceneVersion,
+                    s.frameStart, s.frameEnd, s.fps, s.colliders.size());
+        return 0;
     }
-    std::printf("%s: ok (scene version %d, frames %d-%d at %g fps, %zu colliders", file.c_str(), kSceneVersion,
-                s.frameStart, s.frameEnd, s.fps, s.colliders.size());
-    if (load) std::printf(", groom %zu strands, scalp %zu triangles", strands, scalpTris);
+    CliProgress progress(parseProgressMode(g.progress), g.quiet);
+    progress.installSignalHandlers();
+    BakeOptions o;
+    o.threads = g.threads;
+    std::unique_ptr<BakeJob> job;
+    try {
+        const BakePlan plan = planBake(s, o);
+        if (!s.output.empty()) checkOutputPath(s, s.output, &plan);
+        job = std::make_unique<BakeJob>(s, plan, &progress);
+    } catch (const UsageError& e) {
+        throw ValueError(e.what());
+    }
+    std::printf("ok (scene version %d, frames %d-%d at %g fps, %zu colliders, groom %zu strands, method %s",
+                kSceneVersion, s.frameStart, s.frameEnd, s.fps, s.colliders.size(), job->data().groom.strandCount(),
+                methodName(job->plan().method));
+    if (const GroomSetup* gs = job->groom())
+        std::printf(", %zu guides, %zu dense strands, scalp %zu triangles from %s", gs->guides.strandCount(),
+                    gs->dense.strandCount(), gs->scalpPatch.triangleCount(), gs->scalpSource.c_str());
+    if (job->plan().method == Method::Sr) std::printf(", model %s", job->plan().model.string().c_str());
     std::printf(")\n");
     return 0;
 }
@@ -80,8 +93,10 @@ void registerScene(CLI::App& app, GlobalOptions& g) {
     auto file = std::make_shared<std::string>();
     auto noLoad = std::make_shared<bool>(false);
     check->add_option("FILE", *file, "scene .json")->required();
-    check->add_flag("--no-load", *noLoad, "check keys and files exist, but do not read the groom and meshes");
-    check->callback([=, &g] { g.run = [=] { return runSceneCheck(*file, !*noLoad); }; });
+    check->add_flag("--no-load", *noLoad, "check keys and files exist, but do not set the bake up (groom, meshes, "
+                                          "colliders, scalp, guides, model)");
+    addCommonOptions(*check, g);
+    check->callback([=, &g] { g.run = [=, &g] { return runSceneCheck(*file, !*noLoad, g); }; });
     auto* params = scene->add_subcommand("params", "Print the simulator parameters (the `sim` section) as a Markdown table");
     params->callback([&g] { g.run = [] { return runSceneParams(); }; });
 }

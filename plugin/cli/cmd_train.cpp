@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// `hairsr train`: trains the SR network (core/sr/sr_train.h) on data sets written by
+// `hairsr train`: trains the SR network (core/learn/sr_train.h) on data sets written by
 // `hairsr dataset`, or on paired simulations of a scene's own groom under the procedural
 // training motions (`--scene`), validated on held-out motions. `--plot` draws the loss curves
 // (this run and, with `--plot-also`, earlier runs' loss logs) as a PNG.
@@ -16,11 +16,12 @@
 #include "core/base/error.h"
 #include "core/learn/dataset_gen.h"
 #include "core/learn/evaluate.h"
-#include "core/learn/sr_features.h"
+#include "core/learn/sr_target.h"
+#include "core/sr/sr_stage.h"
 #include "core/render/plot.h"
-#include "core/sr/sr_train.h"
+#include "core/learn/sr_train.h"
 #include "plugin/cli/run_context.h"
-#include "plugin/cli/sr_bridge.h"
+#include "job/bake_options.h"
 #include "io/image/png.h"
 
 namespace hairsr::cli {
@@ -47,7 +48,7 @@ struct TrainArgs {
 /// weights. (`--scene` trains from scratch unless --init is given: on the example groom that
 /// measured better than fine-tuning the shipped model, docs/model.md.)
 fs::path initModel(const TrainArgs& a) {
-    if (!a.init.empty()) return a.init == "default" ? defaultModelPath() : fs::path(a.init);
+    if (!a.init.empty()) return resolveModel(a.init);
     return {};
 }
 
@@ -260,7 +261,7 @@ SrConfig architecture(const TrainArgs& a, int staticChannels) {
     fs::path from;
     const fs::path init = initModel(a);
     if (!init.empty() && !a.sizeGiven) from = init;
-    else if (!a.from.empty() && a.from != "scratch") from = a.from == "default" ? defaultModelPath() : fs::path(a.from);
+    else if (!a.from.empty() && a.from != "scratch") from = resolveModel(a.from);
     if (from.empty()) {
         SrConfig c = SrConfig::preset(a.size);
         if (a.units == "length") setSrLengthUnits(c, staticChannels);
@@ -313,21 +314,21 @@ void reportHeldOut(const TrainArgs& a, const GlobalOptions& g, RunContext& ctx, 
         auto model = std::make_shared<SrModel>(SrModel::load(file));
         const bool otherField = model->config().field == giModeName(otherMode);
         const Upres& on = otherField ? *other : up;
-        methods.push_back({label + (otherField ? std::string(" (") + giModeName(otherMode) + " field)" : ""), "sr",
+        methods.push_back({label + (otherField ? std::string(" (") + giModeName(otherMode) + " field)" : ""), Method::Sr,
                            makeSrStage(model, on, g.threads), otherField ? other : nullptr});
     };
     addModel(a.output, "sr " + fs::path(a.output).stem().string() + " (this groom)");
     if (a.compare != "none") {
-        const fs::path otherModel = a.compare == "default" ? defaultModelPath() : fs::path(a.compare);
         try {
+            const fs::path otherModel = resolveModel(a.compare);
             addModel(otherModel, "sr " + otherModel.stem().string());
         } catch (const ModelError& e) {
             progress.warn(std::string("--compare: ") + e.what() + "; not compared");
         }
     }
-    methods.push_back({std::string("field (") + giModeName(ownMode) + ")", "field", {}, nullptr});
-    methods.push_back({std::string("field (") + giModeName(otherMode) + ")", "field", {}, other});
-    for (const char* n : {"paper", "interp", "interp-ftl"}) methods.push_back({n, n, {}, nullptr});
+    methods.push_back({std::string("field (") + giModeName(ownMode) + ")", Method::Field, {}, nullptr});
+    methods.push_back({std::string("field (") + giModeName(otherMode) + ")", Method::Field, {}, other});
+    for (Method m : {Method::Paper, Method::Interp, Method::InterpFtl}) methods.push_back({methodName(m), m, {}, nullptr});
     std::vector<PositionErrorAccumulator> acc = makeAccumulators(*ctx.groom, methods.size());
     std::vector<MethodResult> res;
     std::vector<double> ms(methods.size(), 0.0);

@@ -6,9 +6,13 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
+
+#include "core/scene/enums.h"
+#include "job/bake_options.h"
 
 namespace hairsr::cli {
 
@@ -33,5 +37,12 @@ void registerCompare(CLI::App& app, GlobalOptions& g);
 
 /// Adds --threads, --progress, -q, -v to a (sub)command.
 void addCommonOptions(CLI::App& cmd, GlobalOptions& g);
+
+/// Adds `--method NAME` (kMethodNames; a bad name is a usage error naming every method).
+CLI::Option* addMethodOption(CLI::App& cmd, std::optional<Method>& method, const std::string& help);
+/// Adds `--frames A-B` (parseFrameRange; a bad range is a usage error).
+CLI::Option* addFramesOption(CLI::App& cmd, std::optional<FrameRange>& frames, const std::string& help);
+/// "sim, interp, ... or sr" with one line per method, for --help.
+std::string methodHelp();
 
 }  // namespace hairsr::cli

@@ -1,16 +1,57 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Options every tool and subcommand takes.
+// Options every tool and subcommand takes, and the typed options several share.
 #include "plugin/cli/commands.h"
+
+#include "core/base/error.h"
+#include "plugin/cli/cli_progress.h"
 
 namespace hairsr::cli {
 
 void addCommonOptions(CLI::App& cmd, GlobalOptions& g) {
-    cmd.add_option("--threads", g.threads, "worker threads (0 = all cores)")->capture_default_str();
-    cmd.add_option("--progress", g.progress, "auto, bar, plain, json or none")
-        ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}))
+    cmd.add_option("--threads", g.threads, "worker threads (0 = the scene's, else all cores); also LibTorch's")
+        ->capture_default_str()
+        ->check(CLI::NonNegativeNumber);
+    cmd.add_option("--progress", g.progress, progressModeList())
+        ->check(CLI::IsMember(enumNames(kProgressModeNames)))
         ->capture_default_str();
     cmd.add_flag("-q,--quiet", g.quiet, "print nothing but errors");
     cmd.add_flag("-v,--verbose", g.verbose, "print more");
+}
+
+std::string methodHelp() {
+    std::string s;
+    for (const auto& m : kMethodNames) s += std::string("\n    ") + m.name + ": " + m.help;
+    return s;
+}
+
+CLI::Option* addMethodOption(CLI::App& cmd, std::optional<Method>& method, const std::string& help) {
+    return cmd
+        .add_option_function<std::string>(
+            "--method",
+            [&method](const std::string& name) {
+                try {
+                    method = parseEnum(kMethodNames, name, "--method");
+                } catch (const ValueError& e) {
+                    throw CLI::ValidationError(e.what());
+                }
+            },
+            help + ":" + methodHelp())
+        ->type_name("METHOD");
+}
+
+CLI::Option* addFramesOption(CLI::App& cmd, std::optional<FrameRange>& frames, const std::string& help) {
+    return cmd
+        .add_option_function<std::string>(
+            "--frames",
+            [&frames](const std::string& text) {
+                try {
+                    frames = parseFrameRange(text, "--frames");
+                } catch (const UsageError& e) {
+                    throw CLI::ValidationError(e.what());
+                }
+            },
+            help)
+        ->type_name("A-B");
 }
 
 }  // namespace hairsr::cli

@@ -38,6 +38,9 @@ int main(int argc, char** argv) {
     }
     try {
         return g.run ? g.run() : 2;
+    } catch (const hairsr::UsageError& e) {
+        std::fprintf(stderr, "hairsr: usage error: %s\n", e.what());
+        return 2;
     } catch (const hairsr::Cancelled&) {
         std::fprintf(stderr, "hairsr: cancelled\n");
         return 1;

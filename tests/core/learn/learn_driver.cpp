@@ -19,12 +19,13 @@
 
 #include "core/base/error.h"
 #include "core/learn/evaluate.h"
-#include "core/learn/sr_features.h"
+#include "core/learn/sr_target.h"
+#include "core/sr/sr_stage.h"
 #include "core/pipeline/dense_frames.h"
 #include "plugin/cli/cli_progress.h"
 #include "plugin/cli/run_context.h"
 #include "core/pipeline/simulate.h"
-#include "core/sr/sr_dataset.h"
+#include "core/learn/sr_dataset.h"
 #include "core/sr/sr_model.h"
 #include "plugin/cli/commands.h"
 
@@ -53,10 +54,10 @@ static int runEval(int scenes, int dense, const std::vector<std::string>& models
                 else if (file.rfind("atroot:", 0) == 0) gv = GuideValues::AtRoot, tag = " (guide values at roots)", file = file.substr(7);
                 auto model = std::make_shared<SrModel>(SrModel::load(file));
                 model->setThreads(1);
-                m.push_back({"sr " + std::filesystem::path(file).stem().string() + tag, "sr",
+                m.push_back({"sr " + std::filesystem::path(file).stem().string() + tag, Method::Sr,
                              makeSrStage(model, *p.groom.upres, 1, gv)});
             }
-            for (const char* n : {"field", "paper", "interp", "interp-ftl"}) m.push_back({n, n, {}});
+            for (Method k : {Method::Field, Method::Paper, Method::Interp, Method::InterpFtl}) m.push_back({methodName(k), k, {}});
             if (acc.empty()) acc = makeAccumulators(p.groom, m.size());
             else {  // strand counts match (same --dense); new accumulators keep the old samples via merge
             }
@@ -117,7 +118,7 @@ static int runDiag(const std::string& sceneFile, const std::string& modelFile, i
     SuperResolve passThrough([&](const GeometryImage&, const Upres&, const SrGuideFrame*) { return *current; });
     for (const SceneDesc& sc : sceneWithMotions(ctx->scene(), DataSplit::Val, MotionRange::InRange, motions, frames, uint64_t(seed))) {
         PairedFrames f = simulatePaired(sc, *ctx->groom, &ctx->colliders);
-        DenseFrames dense(sc, *ctx->groom, &ctx->colliders, DenseMethod::parse("sr"), passThrough);
+        DenseFrames dense(sc, *ctx->groom, &ctx->colliders, Method::Sr, passThrough);
         for (size_t i = 1; i < f.frames(); ++i) {
             const RigidTransform head = sc.headMotion.at(f.firstFrame + int(i));
             const GeometryImage lr = up.lrDeformation(f.guides[i], head);
@@ -183,8 +184,8 @@ static int runModes(int scenes, int denseCount) {
             const Upres rot(p.groom.scalp, p.groom.guides, p.groom.dense, ropt);
             const GeometryImage* current = nullptr;
             SuperResolve pass([&](const GeometryImage&, const Upres&, const SrGuideFrame*) { return *current; });
-            DenseFrames post(p.scene.desc, p.groom, &p.colliders, DenseMethod::parse("sr"), pass);
-            DenseFrames ftl(p.scene.desc, p.groom, &p.colliders, DenseMethod::parse("interp-ftl"));
+            DenseFrames post(p.scene.desc, p.groom, &p.colliders, Method::Sr, pass);
+            DenseFrames ftl(p.scene.desc, p.groom, &p.colliders, Method::InterpFtl);
             std::vector<PositionErrorAccumulator> acc = makeAccumulators(p.groom, 5);
             const SrTargetBuilder tbd(disp), tbr(rot);
             for (size_t k = 1; k < f.frames(); ++k) {
@@ -196,7 +197,7 @@ static int runModes(int scenes, int denseCount) {
                     const Upres& up = *ups[m];
                     GeometryImage t = hrFieldImage(up, tbs[m]->target(f.dense[k], h));
                     acc[size_t(2 * m)].add(post.postProcessed(frame, up.fromField(t, f.guides[k], h)), f.dense[k]);
-                    acc[size_t(2 * m + 1)].add(post.postProcessed(frame, up.apply(UpresMethod::Field, f.guides[k], h)),
+                    acc[size_t(2 * m + 1)].add(post.postProcessed(frame, up.apply(Method::Field, f.guides[k], h)),
                                                f.dense[k]);
                 }
                 acc[4].add(ftl.make(frame, f.guides[k]), f.dense[k]);
@@ -232,12 +233,12 @@ static int runGroom(const std::string& sceneFile, int count, int frames, const s
         auto model = std::make_shared<SrModel>(SrModel::load(file));
         model->setThreads(1);
         const bool o = model->config().field == giModeName(otherMode);
-        m.push_back({"sr " + std::filesystem::path(file).stem().string() + " (" + model->config().field + ")", "sr",
+        m.push_back({"sr " + std::filesystem::path(file).stem().string() + " (" + model->config().field + ")", Method::Sr,
                      makeSrStage(model, o ? *other : up, 1), o ? other : nullptr});
     }
-    m.push_back({std::string("field (") + giModeName(own) + ")", "field", {}, nullptr});
-    m.push_back({std::string("field (") + giModeName(otherMode) + ")", "field", {}, other});
-    for (const char* n : {"paper", "interp", "interp-ftl"}) m.push_back({n, n, {}, nullptr});
+    m.push_back({std::string("field (") + giModeName(own) + ")", Method::Field, {}, nullptr});
+    m.push_back({std::string("field (") + giModeName(otherMode) + ")", Method::Field, {}, other});
+    for (const char* n : {"paper", "interp", "interp-ftl"}) m.push_back({n, parseMethod(n), {}, nullptr});
     const double mm = ctx->scene().metresPerUnit * 1e3;
     std::printf("| motions | method | mean mm | p95 mm | mean %% len | p95 %% len | ms/frame |\n|---|---|---|---|---|---|---|\n");
     for (MotionRange r : {MotionRange::InRange, MotionRange::Edge, MotionRange::Beyond, MotionRange::Novel}) {
@@ -327,7 +328,7 @@ static int runSmooth(int scenes, int denseCount) {
         const size_t T = feat.support.size();
         const GeometryImage* current = nullptr;
         SuperResolve pass([&](const GeometryImage&, const Upres&, const SrGuideFrame*) { return *current; });
-        DenseFrames post(p.scene.desc, p.groom, &p.colliders, DenseMethod::parse("sr"), pass);
+        DenseFrames post(p.scene.desc, p.groom, &p.colliders, Method::Sr, pass);
         std::vector<PositionErrorAccumulator> acc = makeAccumulators(p.groom, L + 1);
         std::vector<std::unique_ptr<SrTargetBuilder>> tb;
         for (double l : lambdas) tb.push_back(std::make_unique<SrTargetBuilder>(up, l));

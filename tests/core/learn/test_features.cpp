@@ -11,7 +11,8 @@
 #include "core/base/error.h"
 #include "core/learn/dataset_gen.h"
 #include "core/learn/evaluate.h"
-#include "core/learn/sr_features.h"
+#include "core/learn/sr_target.h"
+#include "core/sr/sr_stage.h"
 #include "core/upres/post_process.h"
 
 using namespace hairsr;
@@ -118,7 +119,7 @@ TEST(SrFeatures, TargetFieldReproducesTheDenseSimulation) {
             std::vector<Vec3f> p = up.fromField(hrFieldImage(up, tb.target(x.frames.dense[i], h)), x.frames.guides[i], h);
             lengthProjection(p, up.denseOffsets(), up.denseRestLengths());
             t.add(p, x.frames.dense[i]);
-            std::vector<Vec3f> q = up.apply(UpresMethod::Field, x.frames.guides[i], h);
+            std::vector<Vec3f> q = up.apply(Method::Field, x.frames.guides[i], h);
             lengthProjection(q, up.denseOffsets(), up.denseRestLengths());
             f.add(q, x.frames.dense[i]);
         }
@@ -368,7 +369,7 @@ TEST(SrFeatures, DenseFramesPassTheFramesGuidesToTheSrStage) {
         }
         return hrFieldImage(u, upsampleBilinear(lr.data, lr.channels, lr.height, lr.width, 2));
     }));
-    DenseFrames frames(x.scene.scene.desc, x.scene.groom, nullptr, DenseMethod::parse("sr"), spy);
+    DenseFrames frames(x.scene.scene.desc, x.scene.groom, nullptr, Method::Sr, spy);
     std::vector<Vec3f> dense = frames.make(frame, guides);
     EXPECT_EQ(calls, 1);
     EXPECT_EQ(dense.size(), up.dense().rest.size());
@@ -383,15 +384,15 @@ TEST(SrFeatures, DenseFramesCanUseTheGroomInTheOtherFieldMode) {
     const int frame = 5;
     const std::vector<Vec3f>& guides = x.frames.guides[size_t(frame - x.frames.firstFrame)];
     const RigidTransform head = x.scene.scene.desc.headMotion.at(frame);
-    DenseFrames own(x.scene.scene.desc, groom, nullptr, DenseMethod::parse("field"));
-    DenseFrames other(x.scene.scene.desc, groom, nullptr, DenseMethod::parse("field"));
+    DenseFrames own(x.scene.scene.desc, groom, nullptr, Method::Field);
+    DenseFrames other(x.scene.scene.desc, groom, nullptr, Method::Field);
     other.setUpres(rot.get());
-    std::vector<Vec3f> expected = rot->apply(UpresMethod::Field, guides, head);
+    std::vector<Vec3f> expected = rot->apply(Method::Field, guides, head);
     lengthProjection(expected, rot->denseOffsets(), rot->denseRestLengths());
     EXPECT_EQ(other.make(frame, guides), expected);
     EXPECT_NE(own.make(frame, guides), expected);
     // The evaluation runs a method on the Upres object it names.
-    std::vector<EvalMethod> m = {{"own", "field", {}, nullptr}, {"rotation", "field", {}, rot}};
+    std::vector<EvalMethod> m = {{"own", Method::Field, {}, nullptr}, {"rotation", Method::Field, {}, rot}};
     std::vector<MethodResult> r = evaluateMethods(x.scene.scene.desc, groom, nullptr, x.frames, m);
     ASSERT_EQ(r.size(), 2u);
     EXPECT_NE(r[0].error.mean, r[1].error.mean);

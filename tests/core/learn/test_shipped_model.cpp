@@ -9,7 +9,8 @@
 
 #include "core/base/error.h"
 #include "core/learn/evaluate.h"
-#include "core/learn/sr_features.h"
+#include "core/learn/sr_target.h"
+#include "core/sr/sr_stage.h"
 
 using namespace hairsr;
 
@@ -39,8 +40,8 @@ TEST(ShippedModel, BeatsInterpolationWithLengthFixOnAHeldOutScene) {
     PreparedScene p = prepareProceduralScene(spec);
     PairedFrames f = simulatePaired(p.scene.desc, p.groom, &p.colliders);
     auto model = std::make_shared<SrModel>(SrModel::load(modelFile()));
-    std::vector<EvalMethod> methods = {{"sr", "sr", makeSrStage(model, *p.groom.upres, 1)},
-                                       {"interp-ftl", "interp-ftl", {}}};
+    std::vector<EvalMethod> methods = {{"sr", Method::Sr, makeSrStage(model, *p.groom.upres, 1)},
+                                       {"interp-ftl", Method::InterpFtl, {}}};
     std::vector<MethodResult> r = evaluateMethods(p.scene.desc, p.groom, &p.colliders, f, methods);
     std::printf("held-out scene %s (%s, amplitude %.2f): sr %.2f mm (%.2f%%), interp-ftl %.2f mm (%.2f%%)\n",
                 spec.name.c_str(), motionKindName(spec.motion.kind), spec.motion.amplitude, r[0].error.mean * 1e3,

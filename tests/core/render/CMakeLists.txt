@@ -1,3 +1,3 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 hairsr_test(test_render SOURCES test_font.cpp test_strand_preview.cpp test_plot.cpp
-  LIBS hairsr_render)
+  LIBS hairsr_render hairsr_io_image)

@@ -10,7 +10,6 @@
 #include <string>
 #include <vector>
 
-#include "core/sr/sr_dataset.h"
 #include "core/sr/sr_model.h"
 
 namespace hairsr::test {
@@ -61,12 +60,6 @@ inline SrSample syntheticSample(uint64_t index, int h = 8, int w = 8, int factor
                 s.hr[c * hw + t] = field(c, u, v) + detail * 0.02f * d * float(c + 1) / float(C);
         }
     return s;
-}
-
-inline SrDataset syntheticSet(uint64_t first, int n, int h = 8, int w = 8, int factor = 2) {
-    SrDataset ds;
-    for (int i = 0; i < n; ++i) ds.append(syntheticSample(first + uint64_t(i), h, w, factor));
-    return ds;
 }
 
 /// A tiny network config for the synthetic problem.

@@ -60,8 +60,8 @@ double strandError(const std::vector<Vec3f>& a, size_t sa, const std::vector<Vec
 }  // namespace
 
 TEST(Upres, MethodNamesRoundTrip) {
-    for (UpresMethod m : allUpresMethods()) EXPECT_EQ(parseUpresMethod(methodName(m)), m);
-    EXPECT_THROW(parseUpresMethod("cubic"), ValueError);
+    for (Method m : upresMethods()) EXPECT_EQ(parseMethod(methodName(m)), m);
+    EXPECT_THROW(parseMethod("cubic"), ValueError);
 }
 
 TEST(Upres, ReconstructionAtGuideRootsGivesTheGuides) {
@@ -72,7 +72,7 @@ TEST(Upres, ReconstructionAtGuideRootsGivesTheGuides) {
     Upres up(cap(), guides, denseRest(guides), opt);
     RigidTransform head{Quatd::fromAxisAngle({0, 0, 1}, 0.3), {0.1, 0, 0}};
     std::vector<Vec3f> sim = simulate(guides, head);
-    for (UpresMethod m : {UpresMethod::Interp, UpresMethod::InterpFtl, UpresMethod::Follow, UpresMethod::Delaunay}) {
+    for (Method m : {Method::Interp, Method::InterpFtl, Method::Follow, Method::Delaunay}) {
         std::vector<Vec3f> out = up.apply(m, sim, head);
         double worst = 0;
         for (size_t g = 0; g < up.guideCount(); ++g) worst = std::max(worst, strandError(out, g, sim, g));
@@ -80,7 +80,7 @@ TEST(Upres, ReconstructionAtGuideRootsGivesTheGuides) {
     }
     // Image methods (the root's colour or deformation read from the HR image) are exact at
     // strands marked as guides (snapped), and close otherwise.
-    for (UpresMethod m : {UpresMethod::Field, UpresMethod::Paper, UpresMethod::PaperTri}) {
+    for (Method m : {Method::Field, Method::Paper, Method::PaperTri}) {
         std::vector<Vec3f> out = up.apply(m, sim, head);
         double worst = 0;
         for (size_t g = 0; g < up.guideCount(); ++g) worst = std::max(worst, strandError(out, g, sim, g));
@@ -91,7 +91,7 @@ TEST(Upres, ReconstructionAtGuideRootsGivesTheGuides) {
     for (size_t g = 0; g < ids.size(); ++g) ids[g] = uint32_t(g);
     StrandSet picked = extractGuides(dense, ids);
     Upres snapped(cap(), picked, dense, opt);
-    for (UpresMethod m : allUpresMethods()) {
+    for (Method m : upresMethods()) {
         std::vector<Vec3f> out = snapped.apply(m, sim, head);
         for (size_t g = 0; g < snapped.guideCount(); ++g) ASSERT_LT(strandError(out, g, sim, g), 1e-5) << methodName(m);
     }
@@ -106,14 +106,14 @@ TEST(Upres, RootFrameMethodsFollowRigidHeadMotion) {
     for (size_t i = 0; i < sim.size(); ++i) sim[i] = Vec3f(head.apply(Vec3d(guides.positions[i])));
     std::vector<Vec3f> expect(dense.positions.size());
     for (size_t i = 0; i < expect.size(); ++i) expect[i] = Vec3f(head.apply(Vec3d(dense.positions[i])));
-    for (UpresMethod m : {UpresMethod::Field, UpresMethod::Delaunay}) {
+    for (Method m : {Method::Field, Method::Delaunay}) {
         std::vector<Vec3f> out = up.apply(m, sim, head);
         double worst = 0;
         for (size_t i = 0; i < out.size(); ++i) worst = std::max(worst, distance(Vec3d(out[i]), Vec3d(expect[i])));
         EXPECT_LT(worst, 1e-5) << methodName(m);
     }
     // DCC interpolation blends world-space displacements: a rotated head bends its children.
-    std::vector<Vec3f> interp = up.apply(UpresMethod::Interp, sim, head);
+    std::vector<Vec3f> interp = up.apply(Method::Interp, sim, head);
     double worst = 0;
     for (size_t i = 0; i < interp.size(); ++i) worst = std::max(worst, distance(Vec3d(interp[i]), Vec3d(expect[i])));
     EXPECT_GT(worst, 1e-3);
@@ -123,13 +123,13 @@ TEST(Upres, InterpFtlKeepsRestLengthsAndInterpDoesNot) {
     StrandSet guides = guidesRest();
     Upres up(cap(), guides, denseRest(guides), {});
     std::vector<Vec3f> sim = simulate(guides, {});
-    std::vector<Vec3f> raw = up.apply(UpresMethod::Interp, sim, {});
-    std::vector<Vec3f> ftl = up.apply(UpresMethod::InterpFtl, sim, {});
+    std::vector<Vec3f> raw = up.apply(Method::Interp, sim, {});
+    std::vector<Vec3f> ftl = up.apply(Method::InterpFtl, sim, {});
     EXPECT_GT(maxLengthError(raw, up.denseOffsets(), up.denseRestLengths()), 1e-3);
     EXPECT_LT(maxLengthError(ftl, up.denseOffsets(), up.denseRestLengths()), 1e-5);
     // Every method's output post-processes to exact lengths outside the head.
     SignedDistance sdf = testgeo::SphereSdf{{0, 0, 0}, 1.0};
-    for (UpresMethod m : allUpresMethods()) {
+    for (Method m : upresMethods()) {
         std::vector<Vec3f> out = up.apply(m, sim, {});
         for (const Vec3f& p : out) ASSERT_TRUE(isFinite(p)) << methodName(m);
         PostProcessOptions po;
@@ -140,7 +140,7 @@ TEST(Upres, InterpFtlKeepsRestLengthsAndInterpDoesNot) {
         // The paper blends world positions, roots included: on a curved scalp its roots sink
         // below the surface (a chord), and a root inside the head cannot always reach the
         // outside within its first segment's rest length. Every other method keeps its roots.
-        if (m != UpresMethod::Paper && m != UpresMethod::PaperTri)
+        if (m != Method::Paper && m != Method::PaperTri)
             EXPECT_TRUE(rep.converged) << methodName(m) << ": " << rep.iterations << " rounds, length error "
                                        << rep.maxLengthError << ", min SDF " << rep.minSignedDistance;
     }
@@ -176,8 +176,8 @@ TEST(Upres, IsDeterministicAcrossThreadCounts) {
     for (int threads : {1, 2}) {
         tbb::global_control limit(tbb::global_control::max_allowed_parallelism, threads);
         Upres up(cap(), guides, denseRest(guides), {});
-        runs.push_back(up.apply(UpresMethod::Field, sim, {}));
-        std::vector<Vec3f> f = up.apply(UpresMethod::InterpFtl, sim, {});
+        runs.push_back(up.apply(Method::Field, sim, {}));
+        std::vector<Vec3f> f = up.apply(Method::InterpFtl, sim, {});
         runs.back().insert(runs.back().end(), f.begin(), f.end());
     }
     EXPECT_EQ(runs[0], runs[1]);
@@ -188,10 +188,10 @@ TEST(Upres, BadInputIsAValueError) {
     Upres up(cap(), guides, denseRest(guides), {});
     std::vector<Vec3f> sim = simulate(guides, {});
     sim.pop_back();
-    EXPECT_THROW(up.apply(UpresMethod::Interp, sim, {}), ValueError);
+    EXPECT_THROW(up.apply(Method::Interp, sim, {}), ValueError);
     sim = simulate(guides, {});
     sim[5].y = NAN;
-    EXPECT_THROW(up.apply(UpresMethod::Field, sim, {}), ValueError);
+    EXPECT_THROW(up.apply(Method::Field, sim, {}), ValueError);
     StrandSet other = testgeo::radialGroom(10, 5, 0.5, 1.0, 1.0, 3);
     EXPECT_THROW(Upres(cap(), guides, other, {}), ValueError);
     UpresOptions opt;
@@ -237,7 +237,7 @@ TEST(Grow, FollowHairsOffsetTheGuideWithinTheRadius) {
     // Follow moves every follower with its guide, translated.
     Upres up(cap(), guides, f, {});
     std::vector<Vec3f> sim = simulate(guides, {});
-    std::vector<Vec3f> out = up.apply(UpresMethod::Follow, sim, {});
+    std::vector<Vec3f> out = up.apply(Method::Follow, sim, {});
     for (size_t s = 0; s < f.strandCount(); ++s) {
         size_t g = size_t(f.guideIds[s]);
         Vec3d off = Vec3d(f.positions[f.first(s)]) - Vec3d(guides.positions[guides.first(g)]);

@@ -101,15 +101,15 @@ TEST(SceneFile, WrongTypesAndValues) {
     m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"colliders":[{"type":"sphere","center":[0,0],"radius":1}]})");
     EXPECT_NE(m.find("colliders[0].center: expected an array of 3 numbers"), std::string::npos) << m;
     m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"upres":{"field":"twist"}})");
-    EXPECT_NE(m.find("upres.field: must be \"rotation\" or \"displacement\""), std::string::npos) << m;
+    EXPECT_NE(m.find("upres.field: must be displacement or rotation"), std::string::npos) << m;
 }
 
 TEST(SceneFile, UpresFieldModeDefaultsToDisplacementAndRoundTrips) {
     SceneDesc s = parseScene(R"({"hairsr_scene":1,"groom":{"file":"g.hair"}})", "/scenes/a.json");
-    EXPECT_EQ(s.upres.field, "displacement");
+    EXPECT_EQ(s.upres.field, GiMode::Deformation);
     s = parseScene(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"upres":{"field":"rotation"}})", "/scenes/a.json");
-    EXPECT_EQ(s.upres.field, "rotation");
-    EXPECT_EQ(parseScene(sceneToJson(s, "/scenes"), "/scenes/a.json").upres.field, "rotation");
+    EXPECT_EQ(s.upres.field, GiMode::Rotation);
+    EXPECT_EQ(parseScene(sceneToJson(s, "/scenes"), "/scenes/a.json").upres.field, GiMode::Rotation);
 }
 
 TEST(SceneFile, VersionAndRequiredFields) {

@@ -3,5 +3,3 @@
 hairsr_test(test_cli SOURCES test_cli.cpp LIBS hairsr_io_alembic hairsr_io_curves hairsr_strand LABELS cli)
 add_dependencies(test_cli hairsr hairsr-bake)
 target_compile_definitions(test_cli PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
-# The bake's writer thread (in-process, no executables needed).
-hairsr_test(test_bake_job SOURCES test_bake_job.cpp LIBS hairsr_cli hairsr_io_alembic LABELS cli)

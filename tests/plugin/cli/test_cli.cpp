@@ -60,8 +60,8 @@ protected:
     }
     void TearDown() override { fs::remove_all(mDir); }
     /// Writes a scene into the temp dir that uses the example's files.
-    fs::path scene(const std::string& body) {
-        fs::path p = mDir / "scene.json";
+    fs::path scene(const std::string& body, const std::string& name = "scene.json") {
+        fs::path p = mDir / name;
         std::ofstream(p) << body;
         return p;
     }
@@ -75,6 +75,13 @@ protected:
     }
     fs::path mDir;
 };
+
+std::string readFile(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
 
 std::string lines(const std::string& s) {
     size_t n = 0;
@@ -210,13 +217,74 @@ TEST_F(CliTest, BakeInterpFtlWritesReadableCacheAndJsonProgress) {
     EXPECT_EQ(abcFiles(), 1u);  // no temporary left beside it
 }
 
-TEST_F(CliTest, BakeFramesOutsideRangeIsAnError) {
+TEST_F(CliTest, BakeUsageErrorsAreFoundBeforeAnySetUpAndExit2) {
     fs::path s = scene(R"({"hairsr_scene": 1, "frames": {"start": 1, "end": 4}, "scalp": {"mesh": )" + ex("scalp.obj") +
                        R"(}, "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8}})");
-    Result r = run(bakeBin() + " " + s.string() + " -o " + (mDir / "o.abc").string() + " --frames 3-9 --method interp --progress none");
-    EXPECT_EQ(r.code, 1);
-    EXPECT_NE(r.err.find("outside"), std::string::npos) << r.err;
-    EXPECT_EQ(abcFiles(), 0u);
+    const std::string bake = bakeBin() + " " + s.string() + " --progress none";
+    struct Case {
+        std::string args, says;
+    };
+    const fs::path groomCopy = mDir / "g.abc";
+    ASSERT_EQ(run(hairsrBin() + " convert " + ex("groom.hair") + " --samples 8 -o " + groomCopy.string() + " --progress none").code, 0);
+    fs::path s2 = scene(R"({"hairsr_scene": 1, "frames": {"start": 1, "end": 4}, "scalp": {"mesh": )" + ex("scalp.obj") +
+                            R"(}, "groom": {"file": ")" + groomCopy.string() + R"("}})",
+                        "scene2.json");
+    const std::string before = readFile(groomCopy);
+    for (const Case& c : std::vector<Case>{{" -o " + (mDir / "o.abc").string() + " --frames 3-9", "outside"},
+                                           {" -o " + (mDir / "o.abc").string() + " --frames 5-3", "comes after"},
+                                           {" -o " + (mDir / "o.abc").string() + " --frames a-b", "A-B"},
+                                           {" -o " + (mDir / "o.abc").string() + " --frames 2147483647", "within"},
+                                           {" -o " + mDir.string(), "folder"},
+                                           {" -o " + (mDir / "nope" / "o.abc").string(), "folder does not exist"},
+                                           {" -o " + (mDir / "o.txt").string(), ".abc"},
+                                           {" -o " + (mDir / "o.abc").string() + " --method cubic", "interp-ftl"}}) {
+        Result r = run(bake + c.args + (c.args.find("--method") == std::string::npos ? " --method interp" : ""));
+        EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
+        EXPECT_NE(r.err.find(c.says), std::string::npos) << c.args << ": " << r.err;
+        EXPECT_EQ(lines(r.err), "1") << r.err;
+        EXPECT_EQ(r.err.find("internal"), std::string::npos) << r.err;
+    }
+    // The output names the groom: refused, the groom untouched.
+    Result r = run(bakeBin() + " " + s2.string() + " --method interp --progress none -o " + groomCopy.string());
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_NE(r.err.find("groom.file"), std::string::npos) << r.err;
+    EXPECT_EQ(readFile(groomCopy), before);
+    EXPECT_EQ(abcFiles(), 1u);  // only the groom copy
+}
+
+TEST_F(CliTest, ABakedChunkEqualsTheSameFramesOfTheWholeBakeInEveryProperty) {
+    fs::path s = scene(R"({"hairsr_scene": 1, "frames": {"start": 1, "end": 6, "fps": 24},
+        "scalp": {"mesh": )" + ex("scalp.obj") + R"(},
+        "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8},
+        "upres": {"guide_ratio": 0.05},
+        "colliders": [{"type": "sphere", "center": [0, 1.6, 0], "radius": 0.1}],
+        "head_motion": {"pivot": [0, 1.5, 0], "keys": [{"frame": 1}, {"frame": 6, "rotation_euler_deg": [0, 40, 0]}]}})");
+    const fs::path whole = mDir / "whole.abc", chunk = mDir / "chunk.abc";
+    const std::string bake = bakeBin() + " " + s.string() + " --method field --progress none --threads 1";
+    ASSERT_EQ(run(bake + " -o " + whole.string()).code, 0);
+    Result r = run(bake + " -o " + chunk.string() + " --frames 4-6");
+    ASSERT_EQ(r.code, 0) << r.err;
+    hairsr::CurveCacheReader a(whole), b(chunk);
+    ASSERT_EQ(b.info().frames, 3);
+    EXPECT_EQ(b.info().firstFrame, 4);
+    EXPECT_EQ(a.info().nVertices, b.info().nVertices);
+    EXPECT_EQ(a.info().fps, b.info().fps);
+    EXPECT_EQ(a.widths(), b.widths());
+    std::vector<hairsr::Vec3f> pa, pb;
+    bool moving = false;
+    for (int i = 0; i < 3; ++i) {
+        a.readPositions(3 + i, pa);
+        b.readPositions(i, pb);
+        EXPECT_EQ(pa, pb) << "frame " << 4 + i;
+        a.readVelocities(3 + i, pa);
+        b.readVelocities(i, pb);
+        EXPECT_EQ(pa, pb) << "frame " << 4 + i << " velocities";
+        for (const auto& v : pb) moving |= hairsr::length(v) > 1e-3f;
+        EXPECT_DOUBLE_EQ(a.sampleTime(3 + i), b.sampleTime(i));
+        EXPECT_EQ(a.bounds(3 + i).min, b.bounds(i).min);
+        EXPECT_EQ(a.bounds(3 + i).max, b.bounds(i).max);
+    }
+    EXPECT_TRUE(moving);
 }
 
 TEST_F(CliTest, CompareMeasuresTheDistanceBetweenCaches) {

@@ -1,0 +1,70 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+// The super-resolution step as a pipeline stage: the network (core/sr/sr_model.h) fed with the
+// features of core/sr/sr_features.h, turning a frame's LR field image into the HR field every
+// dense strand samples (core/upres/upres.h, Upres::fromField). Inference only: training lives
+// in core/learn.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "core/sr/sr_features.h"
+#include "core/sr/sr_model.h"
+#include "core/upres/upres.h"
+
+namespace hairsr {
+
+/// The simulated guides of the frame being super-resolved: positions [guides x samples]
+/// (world, scene units) and the head transform of that frame.
+struct SrGuideFrame {
+    const std::vector<Vec3f>* positions = nullptr;
+    RigidTransform head;
+};
+
+/// The super-resolution step: an HR deformation field from an LR one (the network). The
+/// pipeline passes the Upres object so the function can read masks and guide layout, and the
+/// frame's guides so the HR texels holding a guide can take its exact values (DESIGN.md 3,
+/// "What the network sees"). Called with only the LR image (the two-argument form), the field
+/// is the network's alone.
+class SuperResolve {
+public:
+    /// `guides` is null when the caller has only the LR image.
+    using Function = std::function<GeometryImage(const GeometryImage& lr, const Upres& upres, const SrGuideFrame* guides)>;
+
+    SuperResolve() = default;
+    SuperResolve(Function f) : mFunction(std::move(f)) {}  // NOLINT: implicit on purpose
+
+    explicit operator bool() const { return bool(mFunction); }
+    /// lr: [3 x samples x lrH x lrW] deformation image; returns the HR one.
+    GeometryImage operator()(const GeometryImage& lr, const Upres& upres) const {
+        return mFunction(lr, upres, nullptr);
+    }
+    GeometryImage operator()(const GeometryImage& lr, const Upres& upres, const SrGuideFrame& guides) const {
+        return mFunction(lr, upres, &guides);
+    }
+
+private:
+    Function mFunction;
+};
+
+/// How the SR stage uses the exact guide values (see setGuideTexels).
+enum class GuideValues {
+    Off,      ///< the network's field everywhere
+    Texel,    ///< the texel holding a guide takes the guide's deformation (the prototype's rule)
+    AtRoot,   ///< that texel takes the value that makes the field sampled at the guide's root
+              ///< (bilinearly, with the network's values at the other stencil texels) equal the
+              ///< guide's deformation: the same as Texel for a root at the texel centre
+};
+
+/// The SR stage of the pipeline: the network's HR field (de-normalised, data units) for
+/// Upres::fromField. Static features are computed for the Upres passed to the first call (and
+/// again if another one is passed). Throws ModelError (naming every field that differs) when
+/// the model does not fit `up`'s grids, samples or static channels. `threads`: LibTorch threads
+/// (0 = unchanged). `guideValues`: how the exact guide values enter when the call passes the
+/// frame's guides (SrGuideFrame); Off = the network's output everywhere (for measuring what the
+/// override changes).
+SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int threads = 0,
+                         GuideValues guideValues = GuideValues::Texel);
+
+}  // namespace hairsr

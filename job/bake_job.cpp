@@ -1,0 +1,241 @@
+// SPDX-License-Identifier: GPL-3.0-or-later
+#include "job/bake_job.h"
+
+#include <algorithm>
+#include <chrono>
+#include <optional>
+#include <utility>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
+#include <tbb/global_control.h>
+
+#include "core/base/error.h"
+#include "core/collide/collider_set.h"
+#include "core/pipeline/colliders.h"
+#include "core/pipeline/dense_frames.h"
+#include "core/pipeline/groom_setup.h"
+#include "core/pipeline/simulate.h"
+#include "core/sr/sr_stage.h"
+#include "io/scene/scene_data.h"
+#include "job/frame_writer.h"
+#include "job/guide_frames.h"
+
+namespace hairsr {
+
+namespace {
+
+double msSince(std::chrono::steady_clock::time_point t0) {
+    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// A frame's buffers (38.4 MB at 100k strands x 32 samples) are larger than the most glibc's
+/// adaptive mmap threshold grows to (32 MiB), so every one would be a fresh mmap that
+/// page-faults on each 4 KiB it touches and is unmapped when freed: measured at 100k strands
+/// that doubled the upres stage. Served from the heap instead, they are reused frame after
+/// frame. Memory stays bounded by the few frames alive at once.
+void keepFrameBuffersOnTheHeap() {
+#if defined(__GLIBC__)
+    static const bool once = [] {
+        mallopt(M_MMAP_THRESHOLD, 1 << 30);
+        mallopt(M_TRIM_THRESHOLD, 1 << 30);
+        return true;
+    }();
+    (void)once;
+#endif
+}
+
+std::vector<int32_t> curvePoints(const StrandSet& s) {
+    std::vector<int32_t> c(s.strandCount());
+    for (size_t i = 0; i < c.size(); ++i) c[i] = int32_t(s.pointsOf(i));
+    return c;
+}
+
+}  // namespace
+
+struct BakeJob::Impl {
+    SceneDesc scene;
+    BakePlan plan;
+    std::unique_ptr<tbb::global_control> threadLimit;
+    SceneData data;
+    ColliderSet colliders;
+    std::unique_ptr<GroomSetup> groom;  ///< guide methods only
+    SuperResolve sr;
+    std::unique_ptr<GuideFrames> guides;
+    BakeLayout layout;
+    BakeSetupStats setup;
+    std::vector<std::string> stagesRun, stagesSkipped;
+    bool ran = false;
+
+    const StrandSet& outputStrands() const {
+        return !groom ? data.groom : plan.guidesOnly ? groom->guides : groom->dense;
+    }
+};
+
+BakeJob::BakeJob(const SceneDesc& scene, const BakePlan& plan, Progress* progress) : mImpl(std::make_unique<Impl>()) {
+    keepFrameBuffersOnTheHeap();
+    Impl& m = *mImpl;
+    m.scene = scene;
+    m.plan = plan;
+    m.threadLimit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
+                                                          size_t(std::max(1, plan.threads)));
+    const bool fromGuides = usesGuides(plan.method);
+
+    auto t0 = std::chrono::steady_clock::now();
+    m.data = loadSceneData(m.scene, progress);
+    m.setup.loadMs = msSince(t0);
+
+    t0 = std::chrono::steady_clock::now();
+    m.colliders = buildColliders(m.data.desc, m.data.colliderMeshes, progress);
+    m.setup.collidersMs = msSince(t0);
+
+    if (fromGuides) {
+        t0 = std::chrono::steady_clock::now();
+        const int head = headMeshCollider(m.data.desc);
+        m.groom = std::make_unique<GroomSetup>(prepareGroom(m.data.desc, m.data.groom, m.data.scalp,
+                                                            head >= 0 ? &m.data.colliderMeshes[size_t(head)] : nullptr,
+                                                            !plan.guidesOnly, progress));
+        m.setup.groomMs = msSince(t0);
+        if (plan.method == Method::Sr && !plan.guidesOnly) {
+            t0 = std::chrono::steady_clock::now();
+            auto model = std::make_shared<SrModel>(SrModel::load(plan.model));
+            try {
+                m.sr = makeSrStage(model, *m.groom->upres, plan.threads);
+            } catch (const ModelError& e) {
+                throw ModelError(plan.model.string() + ": " + e.what());
+            }
+            m.setup.modelMs = msSince(t0);
+        }
+        m.guides = plan.guides == GuideSource::Cache ? cachedGuides(plan.guideCache, m.data.desc, *m.groom)
+                                                     : simulatedGuides(m.data.desc, m.groom->guides, &m.colliders);
+    }
+
+    const StrandSet& out = m.outputStrands();
+    m.layout.curvePoints = curvePoints(out);
+    m.layout.widths = out.widths;
+    if (fromGuides) {
+        m.layout.rootUVs = out.rootUVs;
+        m.layout.guideIds = out.guideIds;
+    }
+    m.layout.fps = m.scene.fps;
+    m.layout.metresPerUnit = m.scene.metresPerUnit;
+    m.layout.frames = plan.frames;
+    m.layout.method = plan.method;
+    m.layout.guidesOnly = plan.guidesOnly;
+
+    const bool colliders = !m.colliders.empty();
+    if (!fromGuides) {
+        m.stagesRun.push_back("full simulation");
+    } else if (plan.guidesOnly) {
+        m.stagesRun.push_back("guide simulation");
+    } else {
+        m.stagesRun.push_back(plan.guides == GuideSource::Cache ? "guides from cache" : "guide simulation");
+        m.stagesSkipped.push_back(plan.guides == GuideSource::Cache ? "guide simulation" : "guides from cache");
+        if (plan.method == Method::Sr) m.stagesRun.push_back("super-resolution");
+        (isRawBaseline(plan.method) ? m.stagesSkipped : m.stagesRun).push_back("length projection");
+    }
+    (colliders && (plan.guidesOnly || !isRawBaseline(plan.method)) ? m.stagesRun : m.stagesSkipped).push_back("collisions");
+    (m.scene.sim.hairHair ? m.stagesRun : m.stagesSkipped).push_back("hair-hair");
+    (m.scene.sim.wind != Vec3d() || m.scene.sim.turbulence > 0 ? m.stagesRun : m.stagesSkipped).push_back("wind");
+}
+
+BakeJob::~BakeJob() = default;
+
+const SceneDesc& BakeJob::scene() const { return mImpl->scene; }
+const BakePlan& BakeJob::plan() const { return mImpl->plan; }
+const BakeLayout& BakeJob::layout() const { return mImpl->layout; }
+const BakeSetupStats& BakeJob::setupStats() const { return mImpl->setup; }
+size_t BakeJob::strands() const { return mImpl->outputStrands().strandCount(); }
+size_t BakeJob::points() const { return mImpl->outputStrands().pointCount(); }
+size_t BakeJob::guides() const { return mImpl->groom ? mImpl->groom->guides.strandCount() : 0; }
+const std::vector<std::string>& BakeJob::stagesRun() const { return mImpl->stagesRun; }
+const std::vector<std::string>& BakeJob::stagesSkipped() const { return mImpl->stagesSkipped; }
+const SceneData& BakeJob::data() const { return mImpl->data; }
+const GroomSetup* BakeJob::groom() const { return mImpl->groom.get(); }
+
+BakeStats BakeJob::run(FrameSink& sink, Progress* progress) {
+    Impl& m = *mImpl;
+    if (m.ran) throw ValueError("bake job: run() may be called once");
+    m.ran = true;
+    const auto t0 = std::chrono::steady_clock::now();
+    BakeStats st;
+    const FrameRange fr = m.plan.frames;
+    sink.begin(m.layout);
+    // Frame N is written on its own thread while frame N+1 is computed; at most one frame
+    // waits, so memory stays bounded by about three frames. On an error or a cancel the
+    // thread stops after the frame in progress and the sink never sees finish().
+    FrameWriterThread writer([&sink](const FrameWriterThread::Frame& f) { sink.write(f.frame, f.positions, f.velocities); });
+    int done = 0;
+    if (m.plan.method == Method::Sim || m.plan.guidesOnly) {
+        // The solver starts at the scene's first frame whatever the range, and gives its own
+        // velocities: a chunk equals the same frames of the whole simulation.
+        SimRunStats ss = runSimulation(
+            m.data.desc, m.outputStrands(), &m.colliders, fr.first, fr.last,
+            [&](int f, const std::vector<Vec3f>& p, const std::vector<Vec3f>& v) {
+                checkCancelled(progress);
+                writer.push({f, p, v});
+                reportProgress(progress, "bake", ++done, fr.count());
+            },
+            progress);
+        st.guideMs = ss.simMs;
+        st.solver = ss.solver;
+        st.framesSimulated = ss.framesSimulated;
+    } else {
+        DenseFrames frames(m.data.desc, *m.groom, &m.colliders, m.plan.method, m.sr);
+        DenseFrameStats ds;
+        // Velocities are the backward difference against the frame before, times fps (zero on
+        // the first frame the guides have): the frame before a chunk is made but not written.
+        const int start = fr.first > m.guides->firstFrame() ? fr.first - 1 : fr.first;
+        const float fps = float(m.scene.fps);
+        std::vector<Vec3f> previous;
+        m.guides->run(
+            start, fr.last,
+            [&](int f, const std::vector<Vec3f>& guidePositions) {
+                checkCancelled(progress);
+                std::vector<Vec3f> p = frames.make(f, guidePositions, &ds, progress);
+                std::vector<Vec3f> v(p.size());
+                if (previous.size() == p.size())
+                    for (size_t i = 0; i < p.size(); ++i) v[i] = (p[i] - previous[i]) * fps;
+                previous = p;
+                if (f < fr.first) {
+                    ++st.extraFrames;
+                    return;
+                }
+                if (!ds.post.converged) ++st.postNotConverged;
+                st.postRounds += ds.post.iterations;
+                st.samplesPushed += ds.post.samplesPushed;
+                st.maxLengthError = std::max(st.maxLengthError, ds.post.maxLengthError);
+                if (ds.post.collisionsRun) st.minSignedDistance = std::min(st.minSignedDistance, ds.post.minSignedDistance);
+                writer.push({f, std::move(p), std::move(v)});
+                reportProgress(progress, "bake", ++done, fr.count());
+            },
+            progress);
+        st.guideMs = m.guides->ms();
+        st.upresMs = ds.upresMs;
+        st.srMs = ds.srMs;
+        st.postMs = ds.postMs;
+    }
+    writer.finish();
+    const auto tf = std::chrono::steady_clock::now();
+    sink.finish();
+    const double finishMs = msSince(tf);
+    st.frames = writer.framesWritten();
+    st.writeMs = writer.sinkMs() + finishMs;
+    st.writeWaitMs = writer.waitMs() + finishMs;
+    if (st.postNotConverged && progress) {
+        char buf[320];
+        const double margin = m.scene.sim.collisionMargin / m.scene.metresPerUnit;
+        const double inside = st.minSignedDistance < 1e299 ? std::max(0.0, margin - st.minSignedDistance) : 0.0;
+        std::snprintf(buf, sizeof buf,
+                      "%d frame(s) where lengths and collisions could not both be met exactly: worst segment length "
+                      "error %.3g%%, deepest sample %.3g scene units closer than the collision margin",
+                      st.postNotConverged, 100.0 * st.maxLengthError, inside);
+        progress->warn(buf);
+    }
+    st.totalMs = msSince(t0);
+    return st;
+}
+
+}  // namespace hairsr
