@@ -102,7 +102,7 @@ BakeJob::BakeJob(const SceneDesc& scene, const BakePlan& plan, Progress* progres
             t0 = std::chrono::steady_clock::now();
             auto model = std::make_shared<SrModel>(SrModel::load(plan.model));
             try {
-                m.sr = makeSrStage(model, *m.groom->upres, plan.threads);
+                m.sr = makeSrStage(model, *m.groom->upres, srStageOptions(m.data.desc, plan.threads));
             } catch (const ModelError& e) {
                 throw ModelError(plan.model.string() + ": " + e.what());
             }
@@ -188,13 +188,26 @@ BakeStats BakeJob::run(FrameSink& sink, Progress* progress) {
         // Velocities are the backward difference against the frame before, times fps (zero on
         // the first frame the guides have): the frame before a chunk is made but not written.
         const int start = fr.first > m.guides->firstFrame() ? fr.first - 1 : fr.first;
+        // A temporal SR model also reads the guides of the frame before (none on the guides'
+        // first frame): they are read one frame earlier still, so a chunk sees what the whole
+        // bake sees.
+        const int guideStart = start > m.guides->firstFrame() ? start - 1 : start;
         const float fps = float(m.scene.fps);
-        std::vector<Vec3f> previous;
+        std::vector<Vec3f> previous, previousGuides;
+        bool havePreviousGuides = false;
         m.guides->run(
-            start, fr.last,
+            guideStart, fr.last,
             [&](int f, const std::vector<Vec3f>& guidePositions) {
                 checkCancelled(progress);
-                std::vector<Vec3f> p = frames.make(f, guidePositions, &ds, progress);
+                if (f < start) {
+                    previousGuides = guidePositions;
+                    havePreviousGuides = true;
+                    return;
+                }
+                std::vector<Vec3f> p =
+                    frames.make(f, guidePositions, &ds, progress, havePreviousGuides ? &previousGuides : nullptr);
+                previousGuides = guidePositions;
+                havePreviousGuides = true;
                 std::vector<Vec3f> v(p.size());
                 if (previous.size() == p.size())
                     for (size_t i = 0; i < p.size(); ++i) v[i] = (p[i] - previous[i]) * fps;

@@ -4,7 +4,7 @@
 # through core/sr's private network header core/sr/sr_net.h) and position-error evaluation of
 # every method. Baking never links this module.
 hairsr_module(hairsr_learn
-  SOURCES procedural.cpp dataset_gen.cpp metrics.cpp evaluate.cpp sr_target.cpp sr_dataset.cpp sr_dataset_h5.cpp sr_train.cpp
+  SOURCES procedural.cpp dataset_gen.cpp metrics.cpp evaluate.cpp sr_target.cpp sr_dataset.cpp sr_dataset_h5.cpp strand_data.cpp strand_data_h5.cpp sr_train.cpp sr_strand_train.cpp
   PUBLIC_LIBS hairsr_pipeline hairsr_sr
   PRIVATE_LIBS Eigen3::Eigen TBB::tbb ${TORCH_LIBRARIES} HDF5::HDF5 nlohmann_json::nlohmann_json)
-set_source_files_properties(sr_train.cpp PROPERTIES COMPILE_OPTIONS "-Wno-unused-parameter;-Wno-sign-compare")
+set_source_files_properties(sr_train.cpp sr_strand_train.cpp PROPERTIES COMPILE_OPTIONS "-Wno-unused-parameter;-Wno-sign-compare")

@@ -3,11 +3,13 @@
 #include "core/learn/dataset_gen.h"
 
 #include <chrono>
+#include <cstdio>
 
 #include "core/base/error.h"
 #include "core/base/progress.h"
 #include "core/pipeline/colliders.h"
 #include "core/pipeline/simulate.h"
+#include "core/sr/sr_strand_features.h"
 
 namespace hairsr {
 
@@ -117,6 +119,89 @@ SrDataset generateDataset(const DatasetOptions& o, Progress* progress, DatasetRe
     rep.seconds = secondsSince(t0);
     if (report) *report = rep;
     return data;
+}
+
+StrandScene strandScene(const SceneDesc& scene, const GroomSetup& groom, const PairedFrames& frames,
+                        const std::string& spec) {
+    if (!groom.upres) throw ValueError("strand scene: the groom has no Upres object");
+    const Upres& up = *groom.upres;
+    StrandScene s;
+    s.spec = spec;
+    s.metresPerUnit = scene.metresPerUnit;
+    s.down = length(scene.sim.gravity) > 0 ? scene.sim.gravity : Vec3d(0, -1, 0);
+    s.frames = int(frames.frames());
+    s.guides = up.guides();
+    s.dense = up.dense();
+    // The root bindings stay (BoundStrands::count() is theirs); a shard does not store them.
+    s.isGuide.assign(up.denseCount(), 0);
+    for (size_t i = 0; i < groom.dense.isGuide.size() && i < s.isGuide.size(); ++i) s.isGuide[i] = groom.dense.isGuide[i];
+    auto append = [](std::vector<float>& out, const std::vector<Vec3f>& v) {
+        for (const Vec3f& x : v) {
+            out.push_back(x.x);
+            out.push_back(x.y);
+            out.push_back(x.z);
+        }
+    };
+    for (size_t t = 0; t < frames.frames(); ++t) {
+        append(s.guideOffsets, headSpaceOffsets(up.guides(), frames.guides[t], frames.heads[t]));
+        append(s.denseOffsets, headSpaceOffsets(up.dense(), frames.dense[t], frames.heads[t]));
+    }
+    s.validate("strand scene " + spec);
+    return s;
+}
+
+ShardReport writeStrandShard(const DatasetOptions& o, int index, const std::filesystem::path& folder, bool images,
+                             Progress* progress) {
+    o.validate();
+    const auto t0 = std::chrono::steady_clock::now();
+    ShardReport rep;
+    rep.index = index;
+    const std::filesystem::path file = folder / strandShardName(index);
+    const std::filesystem::path imageFile = folder / (file.stem().string() + ".img.h5");
+    std::error_code ec;
+    if (std::filesystem::exists(file, ec) && (!images || std::filesystem::exists(imageFile, ec))) {
+        try {
+            StrandScene old = loadStrandScene(file);
+            rep.skipped = true;
+            rep.denseStrands = old.dense.count();
+            rep.guides = old.guides.count();
+            return rep;
+        } catch (const Error&) {
+            // unreadable (a crash mid-write cannot leave one, but a copy can): made again
+        }
+    }
+    const ProceduralSceneSpec spec = sampleSceneSpec(o.split, o.range, index, o.seed, o.sizes);
+    rep.name = spec.name;
+    auto ts = std::chrono::steady_clock::now();
+    PreparedScene p = prepareProceduralScene(spec, progress);
+    rep.setupSeconds = secondsSince(ts);
+    PairedFrames frames = simulatePaired(p.scene.desc, p.groom, &p.colliders, progress, o.denseSubsteps);
+    rep.guideSimSeconds = frames.guideSimMs / 1000;
+    rep.denseSimSeconds = frames.denseSimMs / 1000;
+    rep.substeps = p.scene.desc.sim.substeps;
+    rep.denseSubsteps = o.denseSubsteps > 0 ? o.denseSubsteps : rep.substeps;
+    char text[1024];
+    std::snprintf(text, sizeof text,
+                  "{\"name\":\"%s\",\"split\":\"%s\",\"seed\":%llu,\"index\":%d,\"dense\":%u,\"guide_ratio\":%.4f,"
+                  "\"samples\":%u,\"frames\":%d,\"length\":%.5f,\"length_jitter\":%.4f,\"bend\":%.4f,\"curl\":%.5f,"
+                  "\"curl_turns\":%.3f,\"motion\":\"%s\",\"amplitude\":%.4f,\"speed\":%.4f,\"wind\":[%.3f,%.3f,%.3f],"
+                  "\"turbulence\":%.3f,\"hair_hair\":%s,\"body\":%s,\"substeps\":%d,\"dense_substeps\":%d}",
+                  spec.name.c_str(), splitName(o.split), (unsigned long long)o.seed, index, spec.groom.strands,
+                  spec.guideRatio, spec.groom.samples, spec.frames, spec.groom.length, spec.groom.lengthJitter,
+                  spec.groom.bend, spec.groom.curl, spec.groom.curlTurns, motionKindName(spec.motion.kind),
+                  spec.motion.amplitude, spec.motion.speed, spec.wind.x, spec.wind.y, spec.wind.z, spec.turbulence,
+                  spec.hairHair ? "true" : "false", spec.body ? "true" : "false", rep.substeps, rep.denseSubsteps);
+    StrandScene s = strandScene(p.scene.desc, p.groom, frames, text);
+    rep.denseStrands = s.dense.count();
+    rep.guides = s.guides.count();
+    if (images) {
+        SrDataset d;
+        appendSamples(*p.groom.upres, frames, d, kSrStaticChannels, o.smoothness);
+        d.save(imageFile);
+    }
+    saveStrandScene(file, s);
+    rep.seconds = secondsSince(t0);
+    return rep;
 }
 
 std::vector<SceneDesc> sceneWithMotions(const SceneDesc& scene, DataSplit split, MotionRange range, int count,

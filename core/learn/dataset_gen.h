@@ -6,6 +6,8 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
+#include <string>
 #include <vector>
 
 #include "core/collide/collider_set.h"
@@ -14,6 +16,7 @@
 #include "core/sr/sr_stage.h"
 #include "core/pipeline/groom_setup.h"
 #include "core/learn/sr_dataset.h"
+#include "core/learn/strand_data.h"
 
 namespace hairsr {
 
@@ -72,6 +75,27 @@ struct DatasetReport {
 /// Generates a data set of `options.scenes` procedural scenes. Reports
 /// progress->report("dataset", scenes done, scenes) and honours cancel.
 SrDataset generateDataset(const DatasetOptions& options, Progress* progress = nullptr, DatasetReport* report = nullptr);
+
+/// The per-strand decoder's data of one simulated scene (core/learn/strand_data.h): the rest
+/// pose of `groom`'s Upres object and every frame's head-space offsets. `spec` is stored as is.
+StrandScene strandScene(const SceneDesc& scene, const GroomSetup& groom, const PairedFrames& frames,
+                        const std::string& spec);
+
+/// What writing one shard did (writeStrandShard).
+struct ShardReport {
+    int index = 0;
+    bool skipped = false;               ///< the shard existed and read back
+    size_t denseStrands = 0, guides = 0;
+    int substeps = 0, denseSubsteps = 0;
+    double setupSeconds = 0, guideSimSeconds = 0, denseSimSeconds = 0, seconds = 0;
+    std::string name;                   ///< the procedural scene's name
+};
+
+/// Simulates procedural scene `index` of `options` and writes it as `folder`/shard-NNNNN.h5
+/// (strandShardName), and with `images` also the image network's samples of the same frames
+/// as shard-NNNNN.img.h5 (SrDataset). A shard that exists and reads back is kept (resume).
+ShardReport writeStrandShard(const DatasetOptions& options, int index, const std::filesystem::path& folder,
+                             bool images, Progress* progress = nullptr);
 
 /// A user's scene under procedural motions of `split` / `range`: `count` copies of `scene`
 /// with the head motion replaced (pivot: the scene's own head-motion pivot), `frames` each.

@@ -38,7 +38,7 @@ std::vector<MethodResult> evaluateMethods(const SceneDesc& scene, const GroomSet
         for (size_t f = 1; f < frames.frames(); ++f) {
             checkCancelled(progress);
             const auto t0 = std::chrono::steady_clock::now();
-            std::vector<Vec3f> p = dense.make(frames.firstFrame + int(f), frames.guides[f], nullptr, nullptr);
+            std::vector<Vec3f> p = dense.make(frames.firstFrame + int(f), frames.guides[f], nullptr, nullptr, &frames.guides[f - 1]);
             ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
             (*acc)[m].add(p, frames.dense[f]);
         }

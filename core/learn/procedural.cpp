@@ -69,6 +69,8 @@ void ProceduralOptions::validate() const {
     if (frames < 2 || frames > 100000)
         throw ValueError("procedural scenes: frames = " + std::to_string(frames) + " must be in [2, 1e5]");
     if (lrSize < 2 || lrSize > 1024) throw ValueError("procedural scenes: lr = " + std::to_string(lrSize) + " texels must be in [2, 1024]");
+    if (substeps < 1 || substeps > 1000)
+        throw ValueError("procedural scenes: substeps = " + std::to_string(substeps) + " must be in [1, 1000]");
     if (hrSize != 2 * lrSize && hrSize != 4 * lrSize)
         throw ValueError("procedural scenes: hr = " + std::to_string(hrSize) + " texels must be 2 or 4 x lr (" +
                          std::to_string(lrSize) + ")");
@@ -145,6 +147,16 @@ ProceduralSceneSpec sampleSceneSpec(DataSplit split, MotionRange range, int inde
     p.frames = o.frames;
     p.lrSize = o.lrSize;
     p.hrSize = o.hrSize;
+    p.substeps = o.substeps;
+    if (o.variety) {
+        // A generator of its own: the draws above are those of the plain family.
+        std::mt19937_64 vr(mix(s, 0x564152ull));
+        std::uniform_real_distribution<double> V(0, 1);
+        p.groom.strands = std::max<uint32_t>(64, uint32_t(std::lround(o.denseStrands * std::pow(2.0, 2 * V(vr) - 1))));
+        p.guideRatio = 0.05 + 0.15 * V(vr);
+        p.hairHair = V(vr) < 0.3;
+        p.body = V(vr) < 0.5;
+    }
     return p;
 }
 
@@ -306,7 +318,9 @@ ProceduralScene buildScene(const ProceduralSceneSpec& spec) {
     d.upres.lrSize = spec.lrSize;
     d.upres.hrSize = spec.hrSize;
     d.upres.groomRole = GroomRole::Dense;
-    d.upres.guideRatio = 0.1;
+    d.upres.guideRatio = spec.guideRatio;
+    d.sim.substeps = spec.substeps;
+    d.sim.hairHair = spec.hairHair;
     d.upres.method = Method::Sr;
     ColliderDesc hc;
     hc.name = "head";
@@ -321,6 +335,22 @@ ProceduralScene buildScene(const ProceduralSceneSpec& spec) {
     neck.attach = ColliderAttach::Head;
     d.colliders = {hc, neck};
     out.colliderMeshes = {std::move(head), TriMesh{}};
+    if (spec.body) {
+        // Shoulders: a capsule across the body below the neck, carried by the head's translation
+        // only (the body does not nod or shake with the head).
+        ColliderDesc sh;
+        sh.name = "shoulders";
+        sh.shape = ColliderShape::Capsule;
+        sh.a = {-0.16, kHeadCentreY - 0.3, -0.02};
+        sh.b = {0.16, kHeadCentreY - 0.3, -0.02};
+        sh.radius = 0.07;
+        sh.attach = ColliderAttach::Own;
+        std::vector<RigidKey> keys = d.headMotion.keys();
+        for (RigidKey& k : keys) k.rotation = Quatd();
+        sh.motion = RigidMotion(std::move(keys), d.headMotion.pivot());
+        d.colliders.push_back(sh);
+        out.colliderMeshes.push_back(TriMesh{});
+    }
     return out;
 }
 

@@ -78,6 +78,10 @@ struct ProceduralSceneSpec {
     int frames = 24;            ///< frames 1..frames
     double fps = 24;
     int lrSize = 16, hrSize = 32;
+    double guideRatio = 0.1;    ///< guides / dense strands
+    bool hairHair = false;      ///< hair-hair interaction in the simulation
+    bool body = false;          ///< a shoulders capsule that follows the head's translation
+    int substeps = 4;           ///< simulator substeps of the scene (guides and dense strands)
 };
 
 /// Sizes shared by a whole data set.
@@ -86,6 +90,13 @@ struct ProceduralOptions {
     uint32_t samples = 16;
     int frames = 24;
     int lrSize = 16, hrSize = 32;
+    /// Varied scenes (the per-strand decoder's data, docs/model.md): per scene the dense count
+    /// times 0.5-2, a guide ratio of 0.05-0.2, hair-hair interaction in 30% of the scenes and a
+    /// shoulders collider in 50%, drawn from a generator of their own so that every other
+    /// parameter of a scene is the same as without (the benchmark's scenes stay as they were).
+    bool variety = false;
+    /// Simulator substeps of every scene (guides and dense strands; 16 converges, docs/simulator.md).
+    int substeps = 4;
     /// Throws ValueError naming the field.
     void validate() const;
 };

@@ -58,13 +58,21 @@ void DenseFrames::setUpres(const Upres* upres) {
 }
 
 std::vector<Vec3f> DenseFrames::make(int frame, const std::vector<Vec3f>& guides, DenseFrameStats* stats,
-                                     Progress* progress) {
+                                     Progress* progress, const std::vector<Vec3f>* previousGuides) {
     const Upres& up = *mUpres;
     const RigidTransform head = mScene.headMotion.at(frame);
     auto t0 = std::chrono::steady_clock::now();
     std::vector<Vec3f> dense;
     double srMs = 0;
-    if (mMethod == Method::Sr) {
+    if (mMethod == Method::Sr && mSr.makesStrands()) {
+        SrGuideFrame g;
+        g.positions = &guides;
+        g.head = head;
+        g.previous = previousGuides;
+        if (previousGuides) g.previousHead = mScene.headMotion.at(frame - 1);
+        dense = mSr.strands(GeometryImage(), up, g);
+        srMs = msSince(t0);
+    } else if (mMethod == Method::Sr) {
         GeometryImage lr = up.lrDeformation(guides, head);
         auto ts = std::chrono::steady_clock::now();
         SrGuideFrame g;

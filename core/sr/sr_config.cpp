@@ -37,6 +37,23 @@ void SrConfig::validate() const {
     if (version != kSrConfigVersion)
         throw ValueError("SrConfig.version = " + std::to_string(version) + ", this build reads " +
                          std::to_string(kSrConfigVersion));
+    if (decoder != "image" && decoder != "strand")
+        throw ValueError("SrConfig.decoder = \"" + decoder + "\", must be \"image\" or \"strand\"");
+    if (strandDecoder()) {
+        requireRange("neighbours", neighbours, 1, 32);
+        requireRange("hidden", hidden, 1, 4096);
+        requireRange("pairChannels", pairChannels, 1, 4096);
+        requireRange("strandChannels", strandChannels, 1, 4096);
+        if (pairMean.empty() != pairScale.empty() || strandMean.empty() != strandScale.empty())
+            throw ValueError("SrConfig: pair/strand mean and scale must both be set or both empty");
+        checkNorm("pairMean", pairMean, pairChannels, false);
+        checkNorm("pairScale", pairScale, pairChannels, true);
+        checkNorm("strandMean", strandMean, strandChannels, false);
+        checkNorm("strandScale", strandScale, strandChannels, true);
+        if (!field.empty() && field != "displacement")
+            throw ValueError("SrConfig.field = \"" + field + "\": the strand decoder mixes displacements");
+        return;
+    }
     requireRange("channels", channels, 1, 4096);
     requireRange("staticChannels", staticChannels, 0, 4096);
     if (factor != 2 && factor != 4)
@@ -93,6 +110,18 @@ void srUnitMaps(const SrConfig& config, const SrSample& s, std::vector<float>& h
     for (float& v : lrUnit) v /= float(f * f);
 }
 
+SrConfig SrConfig::strandPreset(const std::string& size) {
+    SrConfig c;
+    c.decoder = "strand";
+    c.name = "strand " + size;
+    c.field = "displacement";
+    if (size == "small") c.hidden = 32;
+    else if (size == "default") c.hidden = 64;
+    else if (size == "large") c.hidden = 128;
+    else throw ValueError("model size '" + size + "' is unknown (small, default, large)");
+    return c;
+}
+
 SrConfig SrConfig::preset(const std::string& size) {
     SrConfig c;
     c.name = size;
@@ -123,6 +152,17 @@ std::string SrConfig::differences(const SrConfig& data) const {
                std::to_string(d);
     };
     add("version", version, data.version);
+    if (decoder != data.decoder) {
+        if (!out.empty()) out += "; ";
+        out += "decoder: model " + decoder + ", data " + data.decoder;
+        return out;
+    }
+    if (strandDecoder()) {
+        add("neighbours", neighbours, data.neighbours);
+        add("pairChannels", pairChannels, data.pairChannels);
+        add("strandChannels", strandChannels, data.strandChannels);
+        return out;
+    }
     add("channels", channels, data.channels);
     add("staticChannels", staticChannels, data.staticChannels);
     add("factor", factor, data.factor);
@@ -160,6 +200,19 @@ std::string SrConfig::toJson() const {
     j["length_channels"] = lengthChannels;
     j["trained_steps"] = trainedSteps;
     j["weights_step"] = weightsStep;
+    j["decoder"] = decoder;
+    j["recipe"] = recipe;
+    if (strandDecoder()) {
+        j["neighbours"] = neighbours;
+        j["hidden"] = hidden;
+        j["temporal"] = temporal;
+        j["pair_channels"] = pairChannels;
+        j["strand_channels"] = strandChannels;
+        j["pair_mean"] = pairMean;
+        j["pair_scale"] = pairScale;
+        j["strand_mean"] = strandMean;
+        j["strand_scale"] = strandScale;
+    }
     return j.dump();
 }
 
@@ -198,6 +251,19 @@ SrConfig SrConfig::fromJson(const std::string& text, const std::string& where) {
         c.weightsStep = j.value("weights_step", 0);
         c.unitChannel = j.value("unit_channel", -1);
         c.lengthChannels = j.value("length_channels", std::vector<int>());
+        c.decoder = j.value("decoder", std::string("image"));
+        c.recipe = j.value("recipe", std::string());
+        if (c.decoder == "strand") {
+            c.neighbours = j.at("neighbours").get<int>();
+            c.hidden = j.at("hidden").get<int>();
+            c.temporal = j.at("temporal").get<bool>();
+            c.pairChannels = j.at("pair_channels").get<int>();
+            c.strandChannels = j.at("strand_channels").get<int>();
+            c.pairMean = j.at("pair_mean").get<std::vector<float>>();
+            c.pairScale = j.at("pair_scale").get<std::vector<float>>();
+            c.strandMean = j.at("strand_mean").get<std::vector<float>>();
+            c.strandScale = j.at("strand_scale").get<std::vector<float>>();
+        }
     } catch (const nlohmann::json::exception& e) {
         throw FormatError(where + ": model config: " + e.what());
     }

@@ -21,6 +21,7 @@
 namespace hairsr {
 
 class Progress;
+struct SrStrandFeatures;
 
 /// Version of the model file / config layout this build reads and writes.
 constexpr int kSrConfigVersion = 1;
@@ -71,6 +72,28 @@ struct SrConfig {
     /// the best-validated weights, TrainOptions::keepBest; 0 with an initial model = its
     /// weights were kept unchanged).
     int trainedSteps = 0, weightsStep = 0;
+    /// How the model's output reaches the dense strands: "image" (the seed paper's network: an
+    /// HR field image every dense strand samples at its root; the fields above) or "strand"
+    /// (the per-strand decoder of core/sr/sr_strand_features.h: per dense strand, weights of its
+    /// nearest guides' motion from rest-pose descriptors; the fields below). Files without it are
+    /// "image".
+    std::string decoder = "image";
+    /// Strand decoder: neighbour guides per dense strand (K), hidden width of its network, and
+    /// whether it uses the previous frame's guides (the b weights; off = a weights only).
+    int neighbours = 8, hidden = 64;
+    bool temporal = true;
+    /// Strand decoder: descriptor channels the model was trained with (kSrPairChannels,
+    /// kSrStrandChannels) and their normalisation ([pair channels], [strand channels]; empty =
+    /// identity).
+    int pairChannels = 0, strandChannels = 0;
+    std::vector<float> pairMean, pairScale, strandMean, strandScale;
+    /// Free text: how the model was made (the command, the data set's parameters); written by
+    /// the trainers, shown by `hairsr info MODEL`.
+    std::string recipe;
+    /// True for the per-strand decoder.
+    bool strandDecoder() const { return decoder == "strand"; }
+    /// The strand decoder's preset: "small" (hidden 32), "default" (64), "large" (128).
+    static SrConfig strandPreset(const std::string& size);
 
     /// Throws ValueError naming the field when the config is unusable.
     void validate() const;
@@ -173,6 +196,11 @@ public:
     void predict(const std::vector<const SrSample*>& batch,
                  std::vector<std::vector<float>>& hrOut, Progress* progress = nullptr) const;
     std::vector<float> predict(const SrSample& sample) const;
+
+    /// Strand decoder only: the per-strand weights [N x K x 2] (a_sk, b_sk) of `features`
+    /// (core/sr/sr_strand_features.h), without autograd. ModelError for an image model or
+    /// features of another layout (K, channel counts), naming what differs.
+    std::vector<float> strandWeights(const SrStrandFeatures& features) const;
 
     /// Number of trainable scalars.
     int64_t parameterCount() const;

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/base/atomic_file.h"
+#include "core/sr/sr_strand_features.h"
 
 namespace hairsr {
 
@@ -73,6 +74,33 @@ torch::Tensor SrNetImpl::forward(const torch::Tensor& lrN, const torch::Tensor& 
     return x;
 }
 
+SrStrandNetImpl::SrStrandNetImpl(const SrConfig& c) : mTemporal(c.temporal) {
+    const int H = c.hidden;
+    mL1 = register_module("l1", torch::nn::Linear(c.pairChannels + c.strandChannels, H));
+    mL2 = register_module("l2", torch::nn::Linear(H, H));
+    mL3 = register_module("l3", torch::nn::Linear(3 * H, H));
+    mL4 = register_module("l4", torch::nn::Linear(H, 2));
+    if (c.zeroInitLast) {
+        torch::NoGradGuard ng;
+        mL4->weight.zero_();
+        mL4->bias.zero_();
+    }
+}
+
+torch::Tensor SrStrandNetImpl::forward(const torch::Tensor& pairN, const torch::Tensor& strandN,
+                                       const torch::Tensor& idw) {
+    const int64_t B = pairN.size(0), K = pairN.size(1);
+    torch::Tensor x = torch::cat({pairN, strandN.unsqueeze(1).expand({B, K, strandN.size(1)})}, 2);
+    torch::Tensor h = torch::relu(mL2->forward(torch::relu(mL1->forward(x))));
+    torch::Tensor mean = h.mean(1, true).expand_as(h);
+    torch::Tensor mx = std::get<0>(h.max(1, true)).expand_as(h);
+    torch::Tensor out = mL4->forward(torch::relu(mL3->forward(torch::cat({h, mean, mx}, 2))));
+    torch::Tensor da = out.select(2, 0);
+    torch::Tensor a = idw + da - da.mean(1, true);
+    torch::Tensor b = mTemporal ? out.select(2, 1) : torch::zeros_like(a);
+    return torch::stack({a, b}, 2);
+}
+
 torch::Tensor upsampleTensor(const torch::Tensor& x, int factor) {
     namespace F = torch::nn::functional;
     return F::interpolate(x, F::InterpolateFuncOptions()
@@ -81,7 +109,24 @@ torch::Tensor upsampleTensor(const torch::Tensor& x, int factor) {
                                  .align_corners(false));
 }
 
+torch::nn::Module& SrModel::Impl::module() const {
+    if (strandNet) return *strandNet;
+    return *net;
+}
+
 SrModel::Impl::Impl(const SrConfig& c) : config(c) {
+    if (c.strandDecoder()) {
+        strandNet = SrStrandNet(c);
+        auto row = [](const std::vector<float>& v, int n, float fill, std::vector<int64_t> shape) {
+            std::vector<float> x = v.empty() ? std::vector<float>(size_t(n), fill) : v;
+            return torch::from_blob(x.data(), shape, torch::kFloat32).clone();
+        };
+        pairMean = row(c.pairMean, c.pairChannels, 0.0f, {1, 1, c.pairChannels});
+        pairScale = row(c.pairScale, c.pairChannels, 1.0f, {1, 1, c.pairChannels});
+        strandMean = row(c.strandMean, c.strandChannels, 0.0f, {1, c.strandChannels});
+        strandScale = row(c.strandScale, c.strandChannels, 1.0f, {1, c.strandChannels});
+        return;
+    }
     net = SrNet(c);
     mean = channelTensor(c.mean, c.channels, 0.0f);
     scale = channelTensor(c.scale, c.channels, 1.0f);
@@ -243,14 +288,14 @@ SrModel SrModel::load(const std::filesystem::path& file) {
     return torchGuard(fs + ": reading the SR network weights", [&] {
         auto impl = std::make_unique<Impl>(config);
         std::vector<std::pair<std::string, std::vector<int64_t>>> shapes;
-        for (const auto& p : impl->net->named_parameters())
+        for (const auto& p : impl->module().named_parameters())
             shapes.emplace_back(p.key(), p.value().sizes().vec());
         torch::serialize::InputArchive in;
         in.load_from(archive.data(), archive.size());
-        impl->net->load(in);
+        impl->module().load(in);
         // LibTorch replaces a parameter of another shape silently: check against the config.
         size_t i = 0;
-        for (const auto& p : impl->net->named_parameters()) {
+        for (const auto& p : impl->module().named_parameters()) {
             if (i >= shapes.size() || p.value().sizes().vec() != shapes[i].second)
                 throw ModelError(fs + ": the weights do not match the config: " + p.key() + " has " +
                                  shapeText(p.value().sizes().vec()) + ", the config needs " +
@@ -273,7 +318,7 @@ void SrModel::save(const std::filesystem::path& file) const {
     TorchWarningScope quiet(nullptr);
     std::string bytes = torchGuard(file.string() + ": serialising the SR network", [&] {
         torch::serialize::OutputArchive out;
-        mImpl->net->save(out);
+        mImpl->module().save(out);
         return archiveBytes(out);
     });
     writeContainer(file, kModelMagic, mImpl->config.toJson(), bytes);
@@ -282,6 +327,8 @@ void SrModel::save(const std::filesystem::path& file) const {
 const SrConfig& SrModel::config() const { return mImpl->config; }
 
 void SrModel::check(const SrSample& s, const std::string& where) const {
+    if (config().strandDecoder())
+        throw ModelError(where + ": the model is a per-strand decoder (" + config().name + "): it makes strands, not HR images");
     s.validate(where, false);
     SrConfig d;
     d.channels = s.channels;
@@ -345,15 +392,50 @@ std::vector<float> SrModel::predict(const SrSample& sample) const {
     return std::move(out[0]);
 }
 
+std::vector<float> SrModel::strandWeights(const SrStrandFeatures& f) const {
+    const SrConfig& c = config();
+    if (!c.strandDecoder()) throw ModelError("SR strand weights: the model (" + c.name + ") is an image network");
+    if (f.neighbours != c.neighbours && !(f.neighbours < c.neighbours && size_t(f.neighbours) == f.guides))
+        throw ModelError("SR strand weights: the features have " + std::to_string(f.neighbours) +
+                         " neighbours, the model (" + c.name + ") " + std::to_string(c.neighbours));
+    if (c.pairChannels != kSrPairChannels || c.strandChannels != kSrStrandChannels)
+        throw ModelError("SR strand weights: the model (" + c.name + ") was trained on " + std::to_string(c.pairChannels) +
+                         " pair and " + std::to_string(c.strandChannels) + " strand channels, this build makes " +
+                         std::to_string(kSrPairChannels) + " and " + std::to_string(kSrStrandChannels));
+    const int64_t N = int64_t(f.strands), K = f.neighbours;
+    std::vector<float> out(size_t(N * K * 2));
+    if (N == 0) return out;
+    ThreadsScope threads(mThreads);
+    TorchWarningScope quiet(nullptr);
+    c10::InferenceMode inference;
+    torchGuard("SR strand weights", [&] {
+        const int64_t chunk = 8192;
+        for (int64_t first = 0; first < N; first += chunk) {
+            const int64_t n = std::min(chunk, N - first);
+            torch::Tensor pair = torch::from_blob(const_cast<float*>(f.pair.data()) + first * K * kSrPairChannels,
+                                                  {n, K, kSrPairChannels}, torch::kFloat32);
+            torch::Tensor strand = torch::from_blob(const_cast<float*>(f.strand.data()) + first * kSrStrandChannels,
+                                                    {n, kSrStrandChannels}, torch::kFloat32);
+            torch::Tensor idw = torch::from_blob(const_cast<float*>(f.idw.data()) + first * K, {n, K}, torch::kFloat32);
+            torch::Tensor w = mImpl->strandNet->forward((pair - mImpl->pairMean) / mImpl->pairScale,
+                                                        (strand - mImpl->strandMean) / mImpl->strandScale, idw)
+                                  .contiguous();
+            std::memcpy(out.data() + size_t(first * K * 2), w.data_ptr<float>(), size_t(n * K * 2) * sizeof(float));
+        }
+        return 0;
+    });
+    return out;
+}
+
 int64_t SrModel::parameterCount() const {
     int64_t n = 0;
-    for (const auto& p : mImpl->net->parameters()) n += p.numel();
+    for (const auto& p : mImpl->module().parameters()) n += p.numel();
     return n;
 }
 
 std::vector<float> SrModel::parameters() const {
     std::vector<float> out;
-    for (const auto& p : mImpl->net->parameters()) {
+    for (const auto& p : mImpl->module().parameters()) {
         torch::Tensor c = p.detach().contiguous();
         out.insert(out.end(), c.data_ptr<float>(), c.data_ptr<float>() + c.numel());
     }

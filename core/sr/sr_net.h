@@ -34,9 +34,33 @@ private:
 };
 TORCH_MODULE(SrNet);
 
+/// The per-strand decoder's network (core/sr/sr_strand_features.h): per pair (dense strand s,
+/// neighbour guide k) an embedding of [pair_n, strand_n], pooled over the K neighbours (mean and
+/// max), then per pair the weight corrections (da, b):
+///   h_sk = relu(L2(relu(L1([pair_sk, strand_s]))))
+///   (da_sk, b_sk) = L4(relu(L3([h_sk, mean_k h, max_k h])))       (L4 starts at zero)
+///   a_sk = idw_sk + da_sk - mean_k da_sk                           (sums to 1 over k)
+/// Inputs: pairN [B x K x Dp], strandN [B x Ds], idw [B x K]; output [B x K x 2] (a, b; b = 0
+/// when the config is not temporal). An untrained decoder is inverse-distance interpolation.
+class SrStrandNetImpl : public torch::nn::Module {
+public:
+    explicit SrStrandNetImpl(const SrConfig& c);
+    torch::Tensor forward(const torch::Tensor& pairN, const torch::Tensor& strandN, const torch::Tensor& idw);
+
+private:
+    torch::nn::Linear mL1{nullptr}, mL2{nullptr}, mL3{nullptr}, mL4{nullptr};
+    bool mTemporal = true;
+};
+TORCH_MODULE(SrStrandNet);
+
 struct SrModel::Impl {
     SrConfig config;
-    mutable SrNet net{nullptr};  // forward() is non-const in LibTorch
+    mutable SrNet net{nullptr};  // forward() is non-const in LibTorch; null for the strand decoder
+    mutable SrStrandNet strandNet{nullptr};  ///< the strand decoder's network; null for images
+    /// Strand decoder normalisation: [1 x 1 x Dp] and [1 x Ds] (identity when unset).
+    torch::Tensor pairMean, pairScale, strandMean, strandScale;
+    /// The network's module, whichever decoder.
+    torch::nn::Module& module() const;
     /// [1 x C x 1 x 1] and [1 x S x 1 x 1] normalisation tensors (identity when unset).
     torch::Tensor mean, scale, staticMean, staticScale;
     /// [1 x S x 1 x 1]: 1 for the static channels in SrConfig::lengthChannels, else 0.

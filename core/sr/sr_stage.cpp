@@ -7,6 +7,7 @@
 
 #include "core/base/error.h"
 #include "core/gi/guide_field.h"
+#include "core/sr/sr_strand_features.h"
 
 namespace hairsr {
 
@@ -34,8 +35,82 @@ std::vector<float> resampleAlongStrand(const std::vector<float>& data, int from,
 
 }  // namespace
 
+GeometryImage SuperResolve::image(const GeometryImage& lr, const Upres& upres, const SrGuideFrame* guides) const {
+    if (!mFunction)
+        throw ModelError(mStrands ? "SR stage: the model is a per-strand decoder: it makes dense strands, not an HR "
+                                    "field image"
+                                  : "SR stage: empty");
+    return mFunction(lr, upres, guides);
+}
+
+std::vector<Vec3f> SuperResolve::strands(const GeometryImage& lr, const Upres& upres, const SrGuideFrame& guides) const {
+    if (mStrands) return mStrands(upres, guides);
+    if (!guides.positions) throw ValueError("SR stage: the frame's guide positions are missing");
+    return upres.fromField(image(lr, upres, &guides), *guides.positions, guides.head);
+}
+
+SrStageOptions srStageOptions(const SceneDesc& scene, int threads) {
+    SrStageOptions o;
+    o.threads = threads;
+    o.metresPerUnit = scene.metresPerUnit;
+    o.gravity = scene.sim.gravity;
+    return o;
+}
+
+namespace {
+
+SuperResolve makeStrandStage(std::shared_ptr<SrModel> model, const Upres& up, const SrStageOptions& o) {
+    struct State {
+        std::shared_ptr<SrModel> model;
+        SrStrandFeatureOptions featureOptions;
+        const Upres* up = nullptr;
+        SrStrandFeatures features;
+        std::vector<float> weights;
+        std::mutex mutex;
+        void build(const Upres& u) {
+            features = srStrandFeatures(u.guides(), u.dense(), featureOptions);
+            weights = model->strandWeights(features);
+            up = &u;
+        }
+    };
+    auto st = std::make_shared<State>();
+    st->model = std::move(model);
+    st->featureOptions.neighbours = st->model->config().neighbours;
+    st->featureOptions.metresPerUnit = o.metresPerUnit;
+    // Gravity off: "down" is the head's -y, the convention of the procedural family.
+    st->featureOptions.down = length(o.gravity) > 0 ? o.gravity : Vec3d(0, -1, 0);
+    if (o.threads > 0) st->model->setThreads(o.threads);
+    st->build(up);
+    return SuperResolve::strands([st](const Upres& u, const SrGuideFrame& g) {
+        if (!g.positions) throw ValueError("SR stage: the frame's guide positions are missing");
+        std::vector<Vec3f> cur, prev;
+        {
+            std::lock_guard<std::mutex> lock(st->mutex);
+            if (&u != st->up) st->build(u);
+        }
+        cur = headSpaceOffsets(u.guides(), *g.positions, g.head);
+        prev = g.previous && st->model->config().temporal ? headSpaceOffsets(u.guides(), *g.previous, g.previousHead) : cur;
+        std::vector<Vec3f> out = mixStrands(u.dense(), st->features, st->weights, cur, prev, g.head);
+        u.snapGuides(out, *g.positions);
+        return out;
+    });
+}
+
+}  // namespace
+
+SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, const SrStageOptions& o) {
+    if (!model) throw ModelError("SR stage: no model");
+    if (model->config().strandDecoder()) return makeStrandStage(std::move(model), up, o);
+    return makeSrStage(std::move(model), up, o.threads, o.guideValues);
+}
+
 SuperResolve makeSrStage(std::shared_ptr<SrModel> model, const Upres& up, int threads, GuideValues guideValues) {
     if (!model) throw ModelError("SR stage: no model");
+    if (model->config().strandDecoder()) {
+        SrStageOptions o;
+        o.threads = threads;
+        return makeStrandStage(std::move(model), up, o);
+    }
     // A model trained at one number of strand samples serves strands of another: its deformation
     // channels are resampled along the strand on the way in and out (the static channels do not
     // depend on the sample count). Everything else (grids, factor, static channels) must match.

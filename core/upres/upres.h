@@ -96,6 +96,13 @@ public:
     /// The dense rest StrandSet's per-strand data with `positions` of a frame.
     StrandSet makeStrands(std::vector<Vec3f> positions) const;
 
+    /// Sets the dense strands marked as guides (UpresOptions::snapGuides) in `out` [dense x
+    /// samples] to their guides' positions [guides x samples], as every method does.
+    void snapGuides(std::vector<Vec3f>& out, const std::vector<Vec3f>& guidePositions) const {
+        checkGuides(guidePositions);
+        snap(out, guidePositions);
+    }
+
 private:
     void checkGuides(const std::vector<Vec3f>& guidePositions) const;
     void snap(std::vector<Vec3f>& out, const std::vector<Vec3f>& guidePositions) const;

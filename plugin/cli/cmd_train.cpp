@@ -19,6 +19,7 @@
 #include "core/learn/sr_target.h"
 #include "core/sr/sr_stage.h"
 #include "core/render/plot.h"
+#include "core/learn/sr_strand_train.h"
 #include "core/learn/sr_train.h"
 #include "plugin/cli/run_context.h"
 #include "job/bake_options.h"
@@ -38,11 +39,25 @@ struct TrainArgs {
     std::string units = "metres";  ///< fresh networks: "length" = in units of the strand's rest length
     double plotBaselineMm = 0;
     double smoothness = kSrTargetSmoothness;  ///< --scene: of the training target
-    int steps = 0, batch = 8, patch = 0, motions = 8, valMotions = 2, frames = 24, validateEvery = 100;
+    int steps = 0, batch = 0, patch = 0, motions = 8, valMotions = 2, frames = 24, validateEvery = 100;
     double learningRate = 1e-3;
     uint64_t seed = 1;
     bool resume = false, fromScratch = false, keepLast = false, sizeGiven = false;
+    /// "strand" (the per-strand decoder, the default) or "image" (the seed paper's network).
+    std::string decoder;
+    int neighbours = 8, framesPerStrand = 8, maxStrands = 400, maxScenes = 0;
+    double lengthPower = 0;
+    bool noTemporal = false;
+    int guideSubsteps = 0, denseSubsteps = 0;  ///< --scene: 0 = the scene's sim.substeps
+    std::string commandLine;  ///< the command as typed, for the model's recipe
 };
+
+/// The decoder of this run: --decoder, else image for a .h5 data set and strand otherwise.
+std::string decoderOf(const TrainArgs& a) {
+    if (!a.decoder.empty()) return a.decoder;
+    if (!a.data.empty() && fs::path(a.data).extension() == ".h5") return "image";
+    return "strand";
+}
 
 /// The initial-weights model of this run: --init ('default' = the shipped model); empty = fresh
 /// weights. (`--scene` trains from scratch unless --init is given: on the example groom that
@@ -54,7 +69,7 @@ fs::path initModel(const TrainArgs& a) {
 
 void applyTrainOptions(const TrainArgs& a, const GlobalOptions& g, TrainOptions& o, int defaultSteps) {
     o.steps = a.steps > 0 ? a.steps : defaultSteps;
-    o.batch = a.batch;
+    o.batch = a.batch > 0 ? a.batch : 8;
     o.patch = a.patch;
     o.learningRate = a.learningRate;
     o.schedule = a.schedule;
@@ -222,19 +237,40 @@ void writeLossPlot(const fs::path& file, const std::vector<LossLog>& runs, doubl
     writePng(file, out);
 }
 
-int finishTraining(const TrainArgs& a, CliProgress& progress, const TrainReport& r) {
+/// `metresPerUnit`: the unit of the validation figures of an image model (its data are in
+/// scene units); strand models report metres (1).
+int finishTraining(const TrainArgs& a, CliProgress& progress, const TrainReport& r, double metresPerUnit = 1.0) {
     const fs::path csv = a.lossCsv.empty() ? fs::path(a.output + ".loss.csv") : fs::path(a.lossCsv);
-    writeLossCsv(csv, r);
+    // The loss log and the plot in metres (radians for a rotation field), whatever the scene unit.
+    TrainReport inMetres = r;
+    const double toMetres = r.config.field == "rotation" || r.config.strandDecoder() ? 1.0 : metresPerUnit;
+    for (double& v : inMetres.valRms) v *= toMetres;
+    inMetres.baselineValRms *= toMetres;
+    inMetres.keptValRms *= toMetres;
+    writeLossCsv(csv, inMetres);
     if (!a.plot.empty()) {
         std::vector<LossLog> runs;
         for (const std::string& f : a.plotAlso) runs.push_back(readLossCsv(f));
-        runs.push_back(lossLogOf(r, fs::path(a.output).stem().string()));
-        writeLossPlot(a.plot, runs, a.plotBaselineMm > 0 ? a.plotBaselineMm * 1e-3 : r.baselineValRms, &progress);
+        runs.push_back(lossLogOf(inMetres, fs::path(a.output).stem().string()));
+        writeLossPlot(a.plot, runs, a.plotBaselineMm > 0 ? a.plotBaselineMm * 1e-3 : inMetres.baselineValRms, &progress);
     }
     std::string line = "wrote " + a.output + " (" + r.config.name +
                        (r.config.lengthUnits() ? ", in length units" : "") + ", " + std::to_string(r.steps) + " steps in " +
                        std::to_string(int(r.seconds + 0.5)) + " s; loss log " + csv.string() + ")";
-    if (!r.valRms.empty()) {
+    if (!inMetres.valRms.empty() && r.config.strandDecoder()) {
+        char buf[256];
+        std::snprintf(buf, sizeof buf,
+                      "; weights of step %d: validation position error %.3f mm (before the post-process), "
+                      "inverse-distance weights %.3f mm (%.2fx)",
+                      r.keptStep, inMetres.keptValRms * 1e3, inMetres.baselineValRms * 1e3,
+                      inMetres.baselineValRms > 0 ? inMetres.keptValRms / inMetres.baselineValRms : 0.0);
+        line += buf;
+        if (r.keptStep != r.steps) {
+            std::snprintf(buf, sizeof buf, "; last step %.3f mm", inMetres.valRms.back() * 1e3);
+            line += buf;
+        }
+    } else if (!inMetres.valRms.empty()) {
+        const TrainReport& r = inMetres;
         // The field's units: metres (displacement) or radians (rotation), printed x 1000.
         const char* unit = r.config.field == "rotation" ? "mrad" : "mm";
         char buf[256];
@@ -278,12 +314,93 @@ SrConfig architecture(const TrainArgs& a, int staticChannels) {
     return arch;
 }
 
-int runTrainData(const TrainArgs& a, const GlobalOptions& g) {
+/// The per-strand decoder to train: the --init model's architecture, else the --size preset
+/// with --neighbours and (unless --no-temporal) the previous frame's guides.
+SrConfig strandArchitecture(const TrainArgs& a) {
+    const fs::path init = initModel(a);
+    SrConfig c = SrConfig::strandPreset(a.size);
+    if (!init.empty() && !a.sizeGiven) {
+        const SrConfig ic = SrModel::load(init).config();
+        if (!ic.strandDecoder())
+            throw ModelError("--init " + init.string() + ": an image network cannot start a per-strand decoder "
+                             "(--decoder image trains image networks)");
+        c.hidden = ic.hidden;
+        c.neighbours = ic.neighbours;
+        c.temporal = ic.temporal;
+        return c;
+    }
+    c.neighbours = a.neighbours;
+    c.temporal = !a.noTemporal;
+    return c;
+}
+
+StrandTrainOptions strandTrainOptions(const TrainArgs& a, const GlobalOptions& g, int defaultSteps) {
+    StrandTrainOptions o;
+    o.steps = a.steps > 0 ? a.steps : defaultSteps;
+    o.batchStrands = a.batch > 0 ? a.batch : 256;
+    o.framesPerStrand = a.framesPerStrand;
+    o.learningRate = a.learningRate;
+    o.schedule = a.schedule;
+    o.seed = a.seed;
+    o.threads = g.threads;
+    o.validateEvery = a.validateEvery;
+    o.keepBest = !a.keepLast;
+    o.lengthPower = a.lengthPower;
+    o.init = initModel(a);
+    return o;
+}
+
+/// The spec text of a folder's first and last shard (how its data were made).
+std::string shardSummary(const fs::path& folder) {
+    const std::vector<fs::path> files = strandShards(folder);
+    std::string out = folder.filename().string() + ": " + std::to_string(files.size()) + " shards; first " +
+                      loadStrandScene(files.front()).spec;
+    if (files.size() > 1) out += "; last " + loadStrandScene(files.back()).spec;
+    return out;
+}
+
+int runTrainStrandData(const TrainArgs& a, const GlobalOptions& g) {
     CliProgress progress(parseProgressMode(g.progress), g.quiet);
     progress.installSignalHandlers();
-    SrDataset train = SrDataset::load(a.data);
+    Stopwatch sw;
+    const std::vector<StrandScene> train = loadStrandScenes(a.data, a.maxStrands, a.maxScenes, a.seed, &progress);
+    std::vector<StrandScene> val;
+    if (!a.val.empty()) val = loadStrandScenes(a.val, 0, 0, a.seed, &progress);
+    progress.stageDone("read shards", sw.ms() / 1000);
+    SrConfig c = strandArchitecture(a);
+    const fs::path init = initModel(a);
+    c.name = std::string(init.empty() ? "per-strand decoder, " + a.size + " preset, trained" : "fine-tuned from " + init.filename().string()) +
+             " on " + fs::path(a.data).filename().string() + " (" + std::to_string(train.size()) + " scenes)";
+    c.recipe = "command: " + a.commandLine + "\ntraining data " + shardSummary(a.data) +
+               (a.val.empty() ? std::string() : "\nvalidation data " + shardSummary(a.val));
+    TrainReport r = trainStrandModel(c, train, val, strandTrainOptions(a, g, 3000), a.output, &progress);
+    const int rc = finishTraining(a, progress, r);
+    progress.finish(true, a.output);
+    return rc;
+}
+
+/// The image network's samples of a folder of shards (shard-*.img.h5, `hairsr dataset --images`)
+/// or of one .h5 file.
+SrDataset loadImageData(const std::string& path) {
+    if (!fs::is_directory(path)) return SrDataset::load(path);
+    SrDataset all;
+    for (const fs::path& f : strandShards(path)) {
+        const fs::path img = f.parent_path() / (f.stem().string() + ".img.h5");
+        if (!fs::exists(img)) throw IoError(img.string() + ": no image samples beside the shard (make the data set with --images)");
+        SrDataset d = SrDataset::load(img);
+        if (all.empty()) all.setField(d.field());
+        for (const SrSample& smp : d.samples()) all.append(smp);
+    }
+    return all;
+}
+
+int runTrainData(const TrainArgs& a, const GlobalOptions& g) {
+    if (decoderOf(a) == "strand") return runTrainStrandData(a, g);
+    CliProgress progress(parseProgressMode(g.progress), g.quiet);
+    progress.installSignalHandlers();
+    SrDataset train = loadImageData(a.data);
     SrDataset val;
-    if (!a.val.empty()) val = SrDataset::load(a.val);
+    if (!a.val.empty()) val = loadImageData(a.val);
     SrConfig c = architecture(a, train.staticChannels());
     const fs::path init = initModel(a);
     c.name = (init.empty() ? a.size + " preset, trained" : "fine-tuned from " + init.filename().string()) + " on " +
@@ -315,7 +432,7 @@ void reportHeldOut(const TrainArgs& a, const GlobalOptions& g, RunContext& ctx, 
         const bool otherField = model->config().field == giModeName(otherMode);
         const Upres& on = otherField ? *other : up;
         methods.push_back({label + (otherField ? std::string(" (") + giModeName(otherMode) + " field)" : ""), Method::Sr,
-                           makeSrStage(model, on, g.threads), otherField ? other : nullptr});
+                           makeSrStage(model, on, srStageOptions(ctx.scene(), g.threads)), otherField ? other : nullptr});
     };
     addModel(a.output, "sr " + fs::path(a.output).stem().string() + " (this groom)");
     if (a.compare != "none") {
@@ -357,18 +474,31 @@ int runTrainScene(const TrainArgs& a, const GlobalOptions& g) {
     auto ctx = openScene(a.scene, g, progress, true, true, true);
     const SceneDesc& desc = ctx->scene();
     const Upres& up = *ctx->groom->upres;
+    const bool strand = decoderOf(a) == "strand";
     // The static channels of the model to fine-tune (models of the first feature set have
     // fewer), else the current feature set.
     const fs::path initFile = initModel(a);
-    const int staticChannels = initFile.empty() ? kSrStaticChannels : SrModel::load(initFile).config().staticChannels;
+    const int staticChannels =
+        initFile.empty() || strand ? kSrStaticChannels : SrModel::load(initFile).config().staticChannels;
     SrDataset train, val;
+    std::vector<StrandScene> strandTrain, strandVal;
     std::vector<SceneDesc> valScenes;
     std::vector<PairedFrames> valFrames;
+    const int guideSubsteps = a.guideSubsteps > 0 ? a.guideSubsteps : desc.sim.substeps;
+    const int denseSubsteps = a.denseSubsteps > 0 ? a.denseSubsteps : guideSubsteps;
     auto collect = [&](DataSplit split, int count, SrDataset& out) {
         std::vector<SceneDesc> scenes = sceneWithMotions(desc, split, parseMotionRange(a.motionRange), count, a.frames, a.seed);
         for (size_t i = 0; i < scenes.size(); ++i) {
-            PairedFrames f = simulatePaired(scenes[i], *ctx->groom, &ctx->colliders, &progress);
-            appendSamples(up, f, out, staticChannels, a.smoothness);
+            scenes[i].sim.substeps = guideSubsteps;
+            PairedFrames f = simulatePaired(scenes[i], *ctx->groom, &ctx->colliders, &progress, denseSubsteps);
+            if (strand) {
+                const std::string spec = "{\"scene\":\"" + fs::path(a.scene).filename().string() + "\",\"split\":\"" +
+                                         splitName(split) + "\",\"motion\":" + std::to_string(i) + ",\"substeps\":" +
+                                         std::to_string(guideSubsteps) + ",\"dense_substeps\":" + std::to_string(denseSubsteps) + "}";
+                (split == DataSplit::Train ? strandTrain : strandVal).push_back(strandScene(scenes[i], *ctx->groom, f, spec));
+            } else {
+                appendSamples(up, f, out, staticChannels, a.smoothness);
+            }
             if (split == DataSplit::Val) {
                 valScenes.push_back(scenes[i]);
                 valFrames.push_back(std::move(f));
@@ -381,16 +511,27 @@ int runTrainScene(const TrainArgs& a, const GlobalOptions& g) {
     collect(DataSplit::Train, a.motions, train);
     if (a.valMotions > 0) collect(DataSplit::Val, a.valMotions, val);
     progress.stageDone("paired simulations", sw.ms() / 1000);
-    SrConfig c = architecture(a, staticChannels);
     const fs::path init = initModel(a);
-    c.name = (init.empty() ? std::string("trained") : "fine-tuned from " + init.filename().string()) + " on " +
-             fs::path(a.scene).filename().string() + "'s groom (" + std::to_string(a.motions) +
-             " procedural motions" + (a.motionRange == "in" ? std::string() : " up to the " + a.motionRange + " range") +
-             " x " + std::to_string(a.frames) + " frames)";
-    TrainOptions o;
-    applyTrainOptions(a, g, o, 400);
-    TrainReport r = trainSrModel(c, train, val.empty() ? nullptr : &val, o, a.output, &progress);
-    const int rc = finishTraining(a, progress, r);
+    const std::string what = fs::path(a.scene).filename().string() + "'s groom (" + std::to_string(a.motions) +
+                             " procedural motions" + (a.motionRange == "in" ? std::string() : " up to the " + a.motionRange + " range") +
+                             " x " + std::to_string(a.frames) + " frames, guides at " + std::to_string(guideSubsteps) +
+                             " substeps, dense reference at " + std::to_string(denseSubsteps) + ")";
+    TrainReport r;
+    if (strand) {
+        SrConfig c = strandArchitecture(a);
+        c.name = (init.empty() ? std::string("per-strand decoder trained") : "fine-tuned from " + init.filename().string()) +
+                 " on " + what;
+        c.recipe = "command: " + a.commandLine + "\ntraining data: " + what;
+        r = trainStrandModel(c, strandTrain, strandVal, strandTrainOptions(a, g, 2000), a.output, &progress);
+    } else {
+        SrConfig c = architecture(a, staticChannels);
+        c.name = (init.empty() ? std::string("trained") : "fine-tuned from " + init.filename().string()) + " on " + what;
+        c.recipe = "command: " + a.commandLine;
+        TrainOptions o;
+        applyTrainOptions(a, g, o, 400);
+        r = trainSrModel(c, train, val.empty() ? nullptr : &val, o, a.output, &progress);
+    }
+    const int rc = finishTraining(a, progress, r, desc.metresPerUnit);
     if (!valScenes.empty()) reportHeldOut(a, g, *ctx, valScenes, valFrames, progress);
     progress.finish(true, a.output);
     return rc;
@@ -437,8 +578,11 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
         ->check(CLI::IsMember({"metres", "length"}))
         ->capture_default_str();
     cmd->add_flag("--keep-last", a->keepLast, "write the last weights, not those of the best validation");
-    cmd->add_option("--steps", a->steps, "optimiser steps (default 2000; 400 with --scene)")->check(CLI::Range(1, 10000000));
-    cmd->add_option("--batch", a->batch, "samples per step")->check(CLI::Range(1, 4096));
+    cmd->add_option("--steps", a->steps, "optimiser steps (strand decoder 3000, with --scene 2000; image network "
+                                         "2000, with --scene 400)")->check(CLI::Range(1, 10000000));
+    cmd->add_option("--batch", a->batch, "samples per step (image network, default 8) or dense strands per step "
+                                         "(strand decoder, default 256)")
+        ->check(CLI::Range(1, 1000000));
     cmd->add_option("--patch", a->patch, "HR patch edge in texels (0 = whole images)")->check(CLI::Range(0, 8192));
     cmd->add_option("--lr", a->learningRate, "peak learning rate")->check(CLI::PositiveNumber);
     cmd->add_option("--schedule", a->schedule, "constant, cosine or step")->check(CLI::IsMember({"constant", "cosine", "step"}));
@@ -466,8 +610,35 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--frames", a->frames, "--scene: frames per motion")->check(CLI::Range(2, 100000));
     cmd->add_option("--compare", a->compare, "--scene: also evaluate this model on the held-out motions "
                                              "('default' = the shipped one, 'none' = skip)");
+    cmd->add_option("--decoder", a->decoder, "strand (the per-strand decoder: each dense strand's motion from its "
+                                             "nearest guides'; the default, except for a .h5 data set) or image (the "
+                                             "seed paper's HR image network)")
+        ->check(CLI::IsMember({"strand", "image"}));
+    cmd->add_option("--neighbours", a->neighbours, "strand decoder: nearest guides per dense strand")
+        ->check(CLI::Range(1, 32))
+        ->capture_default_str();
+    cmd->add_flag("--no-temporal", a->noTemporal, "strand decoder: without the previous frame's guides");
+    cmd->add_option("--frames-per-strand", a->framesPerStrand, "strand decoder: frames per strand and step")
+        ->check(CLI::Range(1, 10000))
+        ->capture_default_str();
+    cmd->add_option("--length-power", a->lengthPower, "strand decoder: loss per sample |error| / length^p (0: "
+                                                      "metres, as the error tables; 1: units of the strand's length)")
+        ->check(CLI::Range(0.0, 2.0))
+        ->capture_default_str();
+    cmd->add_option("--max-strands", a->maxStrands, "strand decoder, --data: dense strands read per training scene "
+                                                    "(0 = all)")
+        ->check(CLI::Range(0, 100000000))
+        ->capture_default_str();
+    cmd->add_option("--max-scenes", a->maxScenes, "strand decoder, --data: training shards read (0 = all)")
+        ->check(CLI::Range(0, 100000000));
+    cmd->add_option("--guide-substeps", a->guideSubsteps, "--scene: substeps of the guide simulation (0 = the "
+                                                          "scene's sim.substeps)")
+        ->check(CLI::Range(0, 1000));
+    cmd->add_option("--dense-substeps", a->denseSubsteps, "--scene: substeps of the dense reference simulation (0 = "
+                                                          "the guides')")
+        ->check(CLI::Range(0, 1000));
     addCommonOptions(*cmd, g);
-    cmd->callback([a, &g, size] {
+    cmd->callback([a, &g, size, cmd] {
         a->sizeGiven = size->count() > 0;
         if (!a->plotAlso.empty() && a->plot.empty()) throw CLI::ValidationError("--plot-also", "needs --plot");
         for (const std::string& f : a->plotAlso)
@@ -480,6 +651,13 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
             return;
         }
         if (a->output.empty()) throw CLI::ValidationError("--output", "give the model file to write (-o)");
+        a->commandLine = "hairsr train";
+        for (const CLI::Option* opt : cmd->get_options()) {
+            if (opt->count() == 0 || opt->get_lnames().empty() || opt->get_lnames()[0] == "help") continue;
+            a->commandLine += " --" + opt->get_lnames()[0];
+            if (opt->get_expected_min() != 0)
+                for (const std::string& v : opt->results()) a->commandLine += " " + v;
+        }
         g.run = [a, &g] { return a->scene.empty() ? runTrainData(*a, g) : runTrainScene(*a, g); };
     });
 }

@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <algorithm>
 #include <map>
 #include <random>
 
@@ -369,8 +370,193 @@ static int runSmooth(int scenes, int denseCount) {
     return 0;
 }
 
+/// `oracle SCENES DENSE SUBSTEPS K`: what static per-strand linear combinations of the K nearest
+/// guides' deformations can reach (fit per strand on one motion, measured on another of the same
+/// groom), raw (before the post-process), mean mm, against the field.
+static bool solveSym(std::vector<double>& A, std::vector<double>& b, int n) {
+    for (int i = 0; i < n; ++i) A[size_t(i) * n + i] += 1e-9 + 1e-6 * A[size_t(i) * n + i];
+    for (int i = 0; i < n; ++i) {
+        int piv = i;
+        for (int r = i + 1; r < n; ++r) if (std::fabs(A[size_t(r) * n + i]) > std::fabs(A[size_t(piv) * n + i])) piv = r;
+        if (std::fabs(A[size_t(piv) * n + i]) < 1e-300) return false;
+        if (piv != i) { for (int c = 0; c < n; ++c) std::swap(A[size_t(i) * n + c], A[size_t(piv) * n + c]); std::swap(b[size_t(i)], b[size_t(piv)]); }
+        for (int r = i + 1; r < n; ++r) {
+            const double f = A[size_t(r) * n + i] / A[size_t(i) * n + i];
+            for (int c = i; c < n; ++c) A[size_t(r) * n + c] -= f * A[size_t(i) * n + c];
+            b[size_t(r)] -= f * b[size_t(i)];
+        }
+    }
+    for (int i = n - 1; i >= 0; --i) {
+        double s = b[size_t(i)];
+        for (int c = i + 1; c < n; ++c) s -= A[size_t(i) * n + c] * b[size_t(c)];
+        b[size_t(i)] = s / A[size_t(i) * n + i];
+    }
+    return true;
+}
+
+static int runOracle(int scenes, int denseCount, int substeps, int K) {
+    ProceduralOptions o;
+    o.denseStrands = uint32_t(denseCount);
+    for (MotionRange r : {MotionRange::InRange, MotionRange::Novel}) {
+    double sums[8] = {0};
+    const char* names[] = {"field", "knn-idw", "w(K) cur", "w(K) cur+prev", "w(K,P) cur", "w(K,P) cur+prev", "w(K) cur head-space", "field post"};
+    for (int i = 0; i < scenes; ++i) {
+        PreparedScene p = prepareProceduralScene(sampleSceneSpec(DataSplit::Bench, r, i, 1, o));
+        p.scene.desc.sim.substeps = substeps;
+        const Upres& up = *p.groom.upres;
+        const BoundStrands& G = up.guides();
+        const BoundStrands& D = up.dense();
+        const size_t N = D.count(), NG = G.count();
+        const uint32_t P = D.samples;
+        const size_t C = 3 * P;
+        std::vector<SceneDesc> two = sceneWithMotions(p.scene.desc, DataSplit::Bench, r, 2, 24, uint64_t(100 + i));
+        two[0] = p.scene.desc;  // motion A: the bench motion itself
+        struct Run { std::vector<std::vector<float>> g, d, f; };
+        Run run[2];
+        for (int m = 0; m < 2; ++m) {
+            PairedFrames f = simulatePaired(two[size_t(m)], p.groom, &p.colliders, nullptr, substeps);
+            for (size_t t = 0; t < f.frames(); ++t) {
+                run[m].g.push_back(encodeDeformation(G, f.guides[t], f.heads[t]));
+                run[m].d.push_back(encodeDeformation(D, f.dense[t], f.heads[t]));
+                run[m].f.push_back(encodeDeformation(D, up.apply(Method::Field, f.guides[t], f.heads[t]), f.heads[t]));
+            }
+            if (m == 1) {
+                DenseFrames df(two[1], p.groom, &p.colliders, Method::Field);
+                PositionErrorAccumulator acc = makeAccumulators(p.groom, 1)[0];
+                for (size_t t = 1; t < f.frames(); ++t) acc.add(df.make(f.firstFrame + int(t), f.guides[t]), f.dense[t]);
+                sums[7] += acc.result().mean * 1e3 / scenes;
+            }
+        }
+        // K nearest guides by rest root distance.
+        std::vector<int> nn(N * size_t(K));
+        std::vector<float> idw(N * size_t(K));
+        for (size_t s = 0; s < N; ++s) {
+            std::vector<std::pair<double, int>> dd;
+            for (size_t g = 0; g < NG; ++g) dd.push_back({double(lengthSquared(Vec3d(G.strand(g)[0]) - Vec3d(D.strand(s)[0]))), int(g)});
+            std::partial_sort(dd.begin(), dd.begin() + K, dd.end());
+            double tot = 0;
+            for (int k = 0; k < K; ++k) { nn[s * K + k] = dd[k].second; tot += 1.0 / (std::sqrt(dd[k].first) + 1e-6); }
+            for (int k = 0; k < K; ++k) idw[s * K + k] = float(1.0 / (std::sqrt(dd[k].first) + 1e-6) / tot);
+        }
+        double err[7] = {0};
+        double cnt = 0;
+        const size_t T = run[0].g.size();
+        for (size_t s = 0; s < N; ++s) {
+            if (D.count() && p.groom.dense.isGuide.size() > s && p.groom.dense.isGuide[s]) continue;
+            // basis value: variant v, frame t, channel c, index j
+            auto basis = [&](int m, size_t t, int j, size_t c) -> double {
+                const int k = j % K, tau = j / K;
+                const size_t tt = tau && t > 0 ? t - 1 : t;
+                return run[m].g[tt][size_t(nn[s * K + k]) * C + c];
+            };
+            // w(K) (shared over channels), with nb bases.
+            auto fitShared = [&](int nb, std::vector<double>& w) {
+                std::vector<double> A(size_t(nb * nb), 0.0), b(size_t(nb), 0.0);
+                for (size_t t = 1; t < T; ++t)
+                    for (size_t c = 0; c < C; ++c) {
+                        double x[32];
+                        for (int j = 0; j < nb; ++j) x[j] = basis(0, t, j, c);
+                        const double y = run[0].d[t][s * C + c];
+                        for (int a = 0; a < nb; ++a) { b[size_t(a)] += x[a] * y; for (int bb = 0; bb < nb; ++bb) A[size_t(a * nb + bb)] += x[a] * x[bb]; }
+                    }
+                w = b;
+                solveSym(A, w, nb);
+            };
+            auto fitPerSample = [&](int nb, std::vector<double>& w) {  // w [P x nb]
+                w.assign(size_t(P) * nb, 0.0);
+                for (uint32_t q = 0; q < P; ++q) {
+                    std::vector<double> A(size_t(nb * nb), 0.0), b(size_t(nb), 0.0);
+                    for (size_t t = 1; t < T; ++t)
+                        for (size_t c = 3 * q; c < 3 * q + 3; ++c) {
+                            double x[32];
+                            for (int j = 0; j < nb; ++j) x[j] = basis(0, t, j, c);
+                            const double y = run[0].d[t][s * C + c];
+                            for (int a = 0; a < nb; ++a) { b[size_t(a)] += x[a] * y; for (int bb = 0; bb < nb; ++bb) A[size_t(a * nb + bb)] += x[a] * x[bb]; }
+                        }
+                    solveSym(A, b, nb);
+                    for (int j = 0; j < nb; ++j) w[q * nb + j] = b[size_t(j)];
+                }
+            };
+            // guide k's offset of sample q rotated from its root frame into the dense strand's
+            auto rotBasis = [&](int m, size_t t, int j, uint32_t q, int axis) -> double {
+                const int g = nn[s * K + j];
+                const float* v = &run[m].g[t][size_t(g) * C + 3 * q];
+                const Vec3d w = D.frames[s].vectorToLocal(G.frames[size_t(g)].vectorToWorld(Vec3d(v[0], v[1], v[2])));
+                return axis == 0 ? w.x : axis == 1 ? w.y : w.z;
+            };
+            std::vector<double> w7;
+            {
+                const int nb = K;
+                std::vector<double> A(size_t(nb * nb), 0.0), b(size_t(nb), 0.0);
+                for (size_t t = 1; t < T; ++t)
+                    for (uint32_t q = 0; q < P; ++q)
+                        for (int ax = 0; ax < 3; ++ax) {
+                            double x[32];
+                            for (int j = 0; j < nb; ++j) x[j] = rotBasis(0, t, j, q, ax);
+                            const double y = run[0].d[t][s * C + 3 * q + ax];
+                            for (int a = 0; a < nb; ++a) { b[size_t(a)] += x[a] * y; for (int bb = 0; bb < nb; ++bb) A[size_t(a * nb + bb)] += x[a] * x[bb]; }
+                        }
+                w7 = b;
+                solveSym(A, w7, nb);
+            }
+            std::vector<double> w2, w3, w4, w5;
+            fitShared(K, w2);
+            fitShared(2 * K, w3);
+            fitPerSample(K, w4);
+            fitPerSample(2 * K, w5);
+            // a F + b Fprev per sample
+            std::vector<double> w6(size_t(P) * 2, 0.0);
+            for (uint32_t q = 0; q < P; ++q) {
+                std::vector<double> A(4, 0.0), b(2, 0.0);
+                for (size_t t = 1; t < T; ++t)
+                    for (size_t c = 3 * q; c < 3 * q + 3; ++c) {
+                        const double x[2] = {run[0].f[t][s * C + c], run[0].f[t - 1][s * C + c]};
+                        const double y = run[0].d[t][s * C + c];
+                        for (int a = 0; a < 2; ++a) { b[size_t(a)] += x[a] * y; for (int bb = 0; bb < 2; ++bb) A[size_t(a * 2 + bb)] += x[a] * x[bb]; }
+                    }
+                solveSym(A, b, 2);
+                w6[q * 2] = b[0]; w6[q * 2 + 1] = b[1];
+            }
+            for (size_t t = 1; t < T; ++t)
+                for (uint32_t q = 0; q < P; ++q) {
+                    double pr[7][3];
+                    for (int a = 0; a < 3; ++a) {
+                        const size_t c = 3 * q + size_t(a);
+                        pr[0][a] = run[1].f[t][s * C + c];
+                        double v1 = 0, v2 = 0, v3 = 0, v4 = 0, v5 = 0;
+                        for (int k = 0; k < K; ++k) v1 += idw[s * K + k] * basis(1, t, k, c);
+                        for (int j = 0; j < K; ++j) v2 += w2[size_t(j)] * basis(1, t, j, c);
+                        for (int j = 0; j < 2 * K; ++j) v3 += w3[size_t(j)] * basis(1, t, j, c);
+                        for (int j = 0; j < K; ++j) v4 += w4[q * K + j] * basis(1, t, j, c);
+                        for (int j = 0; j < 2 * K; ++j) v5 += w5[q * 2 * K + j] * basis(1, t, j, c);
+                        pr[1][a] = v1; pr[2][a] = v2; pr[3][a] = v3; pr[4][a] = v4; pr[5][a] = v5;
+                        pr[6][a] = 0;
+                        for (int j = 0; j < K; ++j) pr[6][a] += w7[size_t(j)] * rotBasis(1, t, j, q, a);
+                    }
+                    for (int v = 0; v < 7; ++v) {
+                        double e2 = 0;
+                        for (int a = 0; a < 3; ++a) { const double d = pr[v][a] - run[1].d[t][s * C + 3 * q + a]; e2 += d * d; }
+                        err[v] += std::sqrt(e2);
+                    }
+                    cnt += 1;
+                }
+        }
+        std::printf("%s scene %d (len %.3f curl %.3f):", motionRangeName(r), i, p.scene.spec.groom.length, p.scene.spec.groom.curl);
+        for (int v = 0; v < 7; ++v) { std::printf(" %s %.2f", names[v], err[v] / cnt * 1e3); sums[v] += err[v] / cnt * 1e3 / scenes; }
+        std::printf("\n");
+        std::fflush(stdout);
+    }
+    std::printf("%s mean (raw mm; field post %.2f):", motionRangeName(r), sums[7]);
+    for (int v = 0; v < 7; ++v) std::printf(" | %s %.2f", names[v], sums[v]);
+    std::printf("\n");
+    }
+    return 0;
+}
+
 int main(int argc, char** argv) {
     using namespace hairsr::cli;
+    if (argc > 5 && std::string(argv[1]) == "oracle")
+        return runOracle(std::atoi(argv[2]), std::atoi(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]));
     if (argc > 3 && std::string(argv[1]) == "smooth") return runSmooth(std::atoi(argv[2]), std::atoi(argv[3]));
     if (argc > 4 && std::string(argv[1]) == "sensitivity")
         return runSensitivity(argv[2], std::atof(argv[3]), std::atoi(argv[4]));
