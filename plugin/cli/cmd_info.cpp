@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/base/error.h"
+#include "core/sr/sr_model.h"
 #include "core/strand/stats.h"
 #include "io/alembic/curve_cache.h"
 #include "io/curves/curve_formats.h"
@@ -106,6 +107,27 @@ int runInfo(const std::string& file, bool asJson, const std::string& format, dou
              {"fps", s.fps},
              {"metres_per_unit", s.metresPerUnit},
              {"missing_files", missingSceneFiles(s)}};
+    } else if (ext == ".hsrm") {
+        // An SR model: what it is and how it was made (the trainers record the recipe).
+        const SrModel m = SrModel::load(path);
+        const SrConfig& c = m.config();
+        j = {{"kind", "model"},
+             {"file", path.string()},
+             {"name", c.name},
+             {"decoder", c.decoder},
+             {"field", c.field},
+             {"parameters", m.parameterCount()},
+             {"trained_steps", c.trainedSteps},
+             {"weights_step", c.weightsStep},
+             {"recipe", c.recipe}};
+        if (c.strandDecoder()) {
+            j["neighbours"] = c.neighbours;
+            j["hidden"] = c.hidden;
+            j["temporal"] = c.temporal;
+        } else {
+            j["grid"] = {c.lrWidth, c.lrHeight};
+            j["factor"] = c.factor;
+        }
     } else if (format == "auto" && (ext == ".abc" || hasMagic(path, "\x89HDF\r\n\x1a\n", 8))) {
         j = cacheInfo(path);
     } else {
@@ -155,6 +177,12 @@ int runInfo(const std::string& file, bool asJson, const std::string& format, dou
     } else if (kind == "curves") {
         std::printf("kind: curves (%s)\n", j["format"].get<std::string>().c_str());
         printStrands(j);
+    } else if (kind == "model") {
+        std::printf("kind: SR model (%s decoder, %s)\nname: %s\nparameters: %lld\ntrained: %d steps, weights of step %d\n",
+                    j["decoder"].get<std::string>().c_str(), j["field"].get<std::string>().c_str(),
+                    j["name"].get<std::string>().c_str(), (long long)j["parameters"].get<int64_t>(),
+                    j["trained_steps"].get<int>(), j["weights_step"].get<int>());
+        if (!j["recipe"].get<std::string>().empty()) std::printf("recipe:\n%s\n", j["recipe"].get<std::string>().c_str());
     } else if (kind == "mesh") {
         std::printf("kind: mesh\nvertices: %zu\ntriangles: %zu\n", j["vertices"].get<size_t>(),
                     j["triangles"].get<size_t>());
@@ -173,7 +201,7 @@ int runInfo(const std::string& file, bool asJson, const std::string& format, dou
 }  // namespace
 
 void registerInfo(CLI::App& app, GlobalOptions& g) {
-    auto* cmd = app.add_subcommand("info", "Describe a strand file, curve cache, mesh or scene");
+    auto* cmd = app.add_subcommand("info", "Describe a strand file, curve cache, mesh, scene or SR model (.hsrm)");
     auto file = std::make_shared<std::string>();
     auto asJson = std::make_shared<bool>(false);
     auto format = std::make_shared<std::string>("auto");
