@@ -8,3 +8,5 @@ foreach(d ${_dirs})
     add_subdirectory(${d})
   endif()
 endforeach()
+# Fuzz harnesses (replayed on their corpus in the normal build; libFuzzer with HAIRSR_FUZZ=ON).
+add_subdirectory(fuzz)

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "core/base/atomic_file.h"
+#include "core/base/input_file.h"
 #include "core/sr/sr_dataset.h"
 
 namespace hairsr {
@@ -174,6 +175,7 @@ void writeContainer(const std::filesystem::path& file, const char magic[8], cons
 void readContainer(const std::filesystem::path& file, const char magic[8], const char* kind,
                    std::string& json, std::string& archive) {
     const std::string fs = file.string();
+    checkInputFile(file, kind);  // a regular, readable file: a FIFO would block the read
     std::ifstream f(file, std::ios::binary);
     if (!f) throw IoError(fs + ": cannot open " + kind);
     std::string all((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());

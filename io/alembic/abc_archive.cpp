@@ -329,6 +329,24 @@ struct ArchiveWriter::Impl {
                   compounds[size_t(p.compound)].path);
     }
 
+    /// Closes the file id. When H5Fclose fails HDF5 keeps the id (and would crash on it at
+    /// exit): then it is closed again with writes discarded. Returns false when the first
+    /// close failed (the HDF5 error stack still holds why).
+    bool closeFile() noexcept {
+        if (!file.valid()) return true;
+        const hid_t id = file.release();
+        if (H5Fclose(id) >= 0) return true;
+        const std::string why = hdf5ErrorText();
+        if (H5Iis_valid(id) > 0) {
+            discardWrites(id);
+            H5Fclose(id);
+        }
+        H5Eclear2(H5E_DEFAULT);
+        H5Epush2(H5E_DEFAULT, __FILE__, "closeFile", __LINE__, H5E_ERR_CLS, H5E_FILE,
+                 H5E_CANTCLOSEFILE, "%s", why.c_str());
+        return false;
+    }
+
     void closeAll() noexcept {
         for (auto& p : props) p.smpi.reset();
         for (auto it = compounds.rbegin(); it != compounds.rend(); ++it) it->group.reset();
@@ -344,8 +362,13 @@ ArchiveWriter::ArchiveWriter(const std::filesystem::path& path, const std::strin
     QuietHdf5 quiet;
     Impl& m = *mImpl;
     m.fileName = path.string();
-    m.file = Hid(H5Fcreate(m.fileName.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
-    m.check(m.file.get(), "create the file");
+    {
+        // The module's POSIX driver: an abandoned file can then be closed without writing
+        // (discardWrites in the destructor).
+        Hid fapl(m.check(writerFapl(), "set up file access"));
+        m.file = Hid(H5Fcreate(m.fileName.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl));
+        m.check(m.file.get(), "create the file");
+    }
     m.gcpl = Hid(m.check(H5Pcreate(H5P_GROUP_CREATE), "create a property list"));
     m.check(H5Pset_link_creation_order(m.gcpl, kOrderFlags), "set link creation order", "");
 
@@ -365,10 +388,15 @@ ArchiveWriter::ArchiveWriter(const std::filesystem::path& path, const std::strin
 }
 
 ArchiveWriter::~ArchiveWriter() {
-    if (!mImpl || mImpl->closed) return;
+    if (!mImpl || !mImpl->file.valid()) return;
     QuietHdf5 quiet;
+    // Not closed (an exception, a full disk) or close() failed: the file is incomplete and its
+    // owner removes it. Nothing is written any more, so closing cannot fail and leave the file
+    // in HDF5's id table (where HDF5 1.10 crashes on it at exit).
+    discardWrites(mImpl->file);
     mImpl->closeAll();
-    mImpl->file.reset();
+    mImpl->closeFile();
+    H5Eclear2(H5E_DEFAULT);
 }
 
 uint32_t ArchiveWriter::addUniformTimeSampling(double timePerSample, double startTime) {
@@ -532,8 +560,11 @@ void ArchiveWriter::close() {
     m.writeAttr(m.file, "abc_max_samples", H5T_STD_I64LE, H5T_NATIVE_INT64, false,
                 maxSamples.size(), maxSamples.data(), "/");
     m.closeAll();
+    // Flush before closing: a failed flush (a full disk) leaves the file open, and the
+    // destructor then closes it without writing; a failed H5Fclose would not.
+    if (H5Fflush(m.file, H5F_SCOPE_LOCAL) < 0) m.fail("write the file");
     m.closed = true;
-    if (m.file.reset() < 0) m.fail("close the file");
+    if (!m.closeFile()) m.fail("close the file");
 }
 
 }  // namespace hairsr::abc

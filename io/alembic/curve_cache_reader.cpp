@@ -1,13 +1,16 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // CurveCacheReader: reads the first AbcGeom Curves object of an Alembic-HDF5 archive
 // (AbcCoreHDF5 layout, file version -8) with plain libhdf5.
+#include <climits>
 #include <cmath>
 #include <cstring>
+#include <exception>
 #include <fstream>
 #include <map>
 #include <optional>
 
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 #include "io/alembic/abc_archive.h"
 #include "io/alembic/curve_cache.h"
 #include "io/alembic/hdf5_util.h"
@@ -40,12 +43,6 @@ const char* podName(Pod pod) {
                                          "int64",  "float16", "float32", "float64"};
     return kNames[int(pod)];
 }
-
-bool hasAttr(hid_t loc, const std::string& name) { return H5Aexists(loc, name.c_str()) > 0; }
-
-bool hasLink(hid_t loc, const std::string& name) {
-    return H5Lexists(loc, name.c_str(), H5P_DEFAULT) > 0;
-}
 }  // namespace
 
 size_t CurveCacheInfo::pointCount() const {
@@ -60,13 +57,41 @@ struct CurveCacheReader::Impl {
     CurveCacheInfo info;
     PropertyInfo pInfo, nvInfo, basisInfo, boundsInfo, widthInfo, velInfo;
     size_t points = 0;
-    uint64_t fileBytes = 0;  // no sample can hold more bytes than the file: bounds allocations
+    uint64_t fileBytes = 0;
+    // The last .selfBnds sample read: the samples after a property's last change all repeat
+    // it, so `hairsr info` over a long static tail reads HDF5 once, not once per frame.
+    mutable uint32_t boundsIndex = UINT32_MAX;
+    mutable Box3d boundsValue;  // no sample can hold more bytes than the file: bounds allocations
 
     [[noreturn]] void bad(const std::string& what) const {
         throw FormatError(file + ": " + what);
     }
     [[noreturn]] void badHdf5(const std::string& what) const {
         throw FormatError(file + ": " + what + ": " + abc::hdf5ErrorText());
+    }
+
+    // Every HDF5 failure ends the read: after a failed operation on a damaged file HDF5's
+    // cached state of that object may be broken (HDF5 1.10 frees garbage when a failed link
+    // iteration is retried on the same group), so nothing is retried and no error is taken
+    // for "absent".
+    bool hasAttr(hid_t loc, const std::string& name) const {
+        const htri_t r = H5Aexists(loc, name.c_str());
+        if (r < 0) badHdf5("cannot look up attribute " + name + " (damaged file?)");
+        return r > 0;
+    }
+    bool hasLink(hid_t loc, const std::string& name) const {
+        // H5Lexists fails (rather than saying no) when an intermediate group of a path is
+        // missing: check each component.
+        size_t start = 0;
+        while (true) {
+            const size_t slash = name.find('/', start);
+            const std::string part = name.substr(0, slash);
+            const htri_t r = H5Lexists(loc, part.c_str(), H5P_DEFAULT);
+            if (r < 0) badHdf5("cannot look up " + part + " (damaged file?)");
+            if (r == 0) return false;
+            if (slash == std::string::npos) return true;
+            start = slash + 1;
+        }
     }
 
     std::optional<std::string> readString(hid_t loc, const std::string& name,
@@ -214,33 +239,99 @@ struct CurveCacheReader::Impl {
     }
 
     /// Children of an object group in creation order (name order when untracked), skipping
-    /// `.prop`.
-    std::vector<std::string> children(hid_t group) const {
-        std::vector<std::string> names;
-        auto cb = [](hid_t, const char* name, const H5L_info_t*, void* data) -> herr_t {
-            static_cast<std::vector<std::string>*>(data)->push_back(name);
-            return 0;
+    /// `.prop`. The link count is checked first: no object of a curve cache has more than
+    /// kMaxChildren children.
+    std::vector<std::string> children(hid_t group, const std::string& where) const {
+        constexpr hsize_t kMaxChildren = 1u << 16;
+        H5G_info_t gi;
+        if (H5Gget_info(group, &gi) < 0) badHdf5("cannot read the group of object " + where);
+        if (gi.nlinks > kMaxChildren)
+            bad("object " + where + " claims " + std::to_string(gi.nlinks) +
+                " children (damaged file?)");
+        // The callback runs inside HDF5's C code: no C++ exception may leave it. It stores
+        // what went wrong and stops the iteration; the error is rethrown here afterwards.
+        struct Listing {
+            std::vector<std::string> names;
+            std::exception_ptr error;
+            hsize_t limit;
+        } list{{}, nullptr, gi.nlinks};
+        auto cb = [](hid_t, const char* name, const H5L_info_t*, void* data) noexcept -> herr_t {
+            auto* l = static_cast<Listing*>(data);
+            try {
+                if (!name || l->names.size() >= l->limit) return 1;  // stop: more than it said
+                l->names.emplace_back(name);
+                return 0;
+            } catch (...) {
+                l->error = std::current_exception();
+                return -1;
+            }
         };
-        if (H5Literate(group, H5_INDEX_CRT_ORDER, H5_ITER_INC, nullptr, cb, &names) < 0) {
-            H5Eclear2(H5E_DEFAULT);
-            names.clear();
-            if (H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, nullptr, cb, &names) < 0)
-                badHdf5("cannot list the children of an object");
+        // HDF5 1.10 builds a table of nlinks entries for an iteration over a group's compact
+        // link storage, and when one link message fails to decode it frees the entries it
+        // never filled: a crash on a damaged file. A lookup of a name that does not exist
+        // decodes every link message without such a table and fails cleanly instead; after it
+        // the iteration only reads messages already decoded.
+        if (H5Lexists(group, " hairsr: no such link ", H5P_DEFAULT) < 0)
+            badHdf5("cannot read the links of object " + where + " (damaged file?)");
+        // One iteration only (see hasAttr): in creation order when the group tracks it, else
+        // in name order.
+        unsigned order = 0;
+        {
+            Hid gcpl(H5Gget_create_plist(group));
+            if (!gcpl.valid() || H5Pget_link_creation_order(gcpl, &order) < 0)
+                badHdf5("cannot read the creation properties of object " + where);
         }
+        const H5_index_t index =
+            (order & H5P_CRT_ORDER_TRACKED) ? H5_INDEX_CRT_ORDER : H5_INDEX_NAME;
+        const herr_t st = H5Literate(group, index, H5_ITER_INC, nullptr, cb, &list);
+        if (list.error) std::rethrow_exception(list.error);
+        if (st < 0) badHdf5("cannot list the children of object " + where + " (damaged file?)");
         std::vector<std::string> out;
-        for (auto& n : names)
+        for (auto& n : list.names)
             if (n != ".prop") out.push_back(n);
         return out;
     }
 
+    /// Checks that the samples `pi` says are stored (indices firstChanged..lastChanged in
+    /// `<name>.smpi`: datasets or hard links for an array, attributes for a scalar) can exist:
+    /// the group must hold at least that many. A `.info` that claims more is a damaged file,
+    /// and must not make a reader loop over billions of samples.
+    void checkStoredSamples(const std::string& name, const PropertyInfo& pi, bool array) const {
+        const std::string where = info.curvesPath + "/.prop/.geom/" + name;
+        if (pi.numSamples > uint32_t(INT_MAX))
+            bad("property " + where + " claims " + std::to_string(pi.numSamples) +
+                " samples (more than 2^31-1)");
+        if (pi.lastChanged == 0) return;  // only .smp0 is stored
+        const uint64_t stored = uint64_t(pi.lastChanged) - pi.firstChanged + 1;
+        const std::string g = name + ".smpi";
+        if (!hasLink(geom, g))
+            bad("property " + where + " claims samples up to " + std::to_string(pi.lastChanged) +
+                " but has no " + g + " group");
+        Hid grp(H5Gopen2(geom, g.c_str(), H5P_DEFAULT));
+        if (!grp.valid()) badHdf5("cannot open group " + where + ".smpi");
+        uint64_t have = 0;
+        if (array) {
+            H5G_info_t gi;
+            if (H5Gget_info(grp, &gi) < 0) badHdf5("cannot read group " + where + ".smpi");
+            have = gi.nlinks;
+        } else {
+            H5O_info_t oi;
+            if (H5Oget_info2(grp, &oi, H5O_INFO_NUM_ATTRS) < 0)
+                badHdf5("cannot read group " + where + ".smpi");
+            have = uint64_t(oi.num_attrs);
+        }
+        if (have < stored)
+            bad("property " + where + " claims " + std::to_string(stored) +
+                " stored samples (" + std::to_string(pi.firstChanged) + " to " +
+                std::to_string(pi.lastChanged) + ") but " + g + " holds " +
+                std::to_string(have));
+    }
+
     bool findCurves(hid_t group, const std::string& path, int depth, int& budget) {
         if (depth > 64 || --budget < 0) return false;
-        for (const std::string& name : children(group)) {
+        for (const std::string& name : children(group, "/ABC" + (path.empty() ? "" : path))) {
             Hid obj(H5Oopen(group, name.c_str(), H5P_DEFAULT));
-            if (!obj.valid()) {
-                H5Eclear2(H5E_DEFAULT);
-                continue;
-            }
+            if (!obj.valid()) badHdf5("cannot open object /ABC" + path + "/" + name);
             if (H5Iget_type(obj) != H5I_GROUP) continue;
             const std::string childPath = path + "/" + name;
             auto meta = readString(obj, ".prop.meta", "/ABC" + childPath);
@@ -265,28 +356,28 @@ struct CurveCacheReader::Impl {
     }
 
     void open(const std::filesystem::path& path) {
-        std::error_code ec;
-        if (!std::filesystem::exists(path, ec))
-            throw IoError(file + ": cannot open: no such file");
-        if (std::filesystem::is_directory(path, ec))
-            throw IoError(file + ": cannot open: it is a directory");
-        fileBytes = uint64_t(std::filesystem::file_size(path, ec));
         char magic[8] = {0};
         {
-            std::ifstream in(path, std::ios::binary);
-            if (!in) throw IoError(file + ": cannot open for reading");
-            in.read(magic, sizeof magic);
-            if (in.gcount() < 8) bad("too short to be an Alembic archive (" +
-                                     std::to_string(in.gcount()) + " bytes)");
+            // A regular, readable file: HDF5 would block on a FIFO and give no reason for a
+            // symlink loop or a missing read permission.
+            std::FILE* fp = openInputFile(path, "", &fileBytes);
+            const size_t got = std::fread(magic, 1, sizeof magic, fp);
+            std::fclose(fp);
+            if (got < 8) bad("too short to be an Alembic archive (" + std::to_string(got) +
+                             " bytes)");
         }
         if (std::memcmp(magic, "Ogawa", 5) == 0)
             bad("an Alembic Ogawa archive; only the HDF5 back end of Alembic is supported "
                 "(convert it with abcconvert -toHDF)");
-        if (H5Fis_hdf5(file.c_str()) <= 0) {
-            H5Eclear2(H5E_DEFAULT);
+        const htri_t isHdf5 = H5Fis_hdf5(file.c_str());
+        if (isHdf5 < 0) badHdf5("HDF5 cannot read its superblock (truncated or damaged?)");
+        if (isHdf5 == 0)
             bad("not an HDF5 file (no HDF5 signature), so not an Alembic-HDF5 archive");
-        }
-        fileId = Hid(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
+        // Through the module's safe read-only driver (hdf5_util.h): a damaged address must
+        // give an error, not a read from a wild offset.
+        Hid fapl(abc::safeReadFapl());
+        if (!fapl.valid()) badHdf5("cannot set up HDF5 file access");
+        fileId = Hid(H5Fopen(file.c_str(), H5F_ACC_RDONLY, fapl));
         if (!fileId.valid()) badHdf5("HDF5 cannot open it (truncated or damaged?)");
 
         if (!hasAttr(fileId, "abc_version"))
@@ -299,7 +390,8 @@ struct CurveCacheReader::Impl {
         if (hasAttr(fileId, "abc_max_samples"))
             info.maxSamples =
                 readNumbers<int64_t>(fileId, "abc_max_samples", H5T_NATIVE_INT64, "/", false);
-        while (hasAttr(fileId, std::to_string(info.timeSamplings + 1) + ".time"))
+        while (info.timeSamplings < 1 << 16 &&
+               hasAttr(fileId, std::to_string(info.timeSamplings + 1) + ".time"))
             ++info.timeSamplings;
 
         if (!hasLink(fileId, "ABC")) bad("no /ABC group (not an Alembic archive)");
@@ -336,6 +428,20 @@ struct CurveCacheReader::Impl {
             info.hasVelocities = true;
         }
 
+        checkStoredSamples("P", pInfo, true);
+        checkStoredSamples(".selfBnds", boundsInfo, false);
+        if (info.hasWidths) checkStoredSamples("width", widthInfo, true);
+        if (info.hasVelocities) checkStoredSamples(".velocities", velInfo, true);
+        // Every sample of the schema has its bounds (Alembic and CurveCacheWriter write both).
+        if (boundsInfo.numSamples != pInfo.numSamples)
+            bad(info.curvesPath + ": P has " + std::to_string(pInfo.numSamples) +
+                " samples but .selfBnds has " + std::to_string(boundsInfo.numSamples));
+        if (pInfo.timeSampling < info.maxSamples.size() &&
+            int64_t(pInfo.numSamples) > info.maxSamples[pInfo.timeSampling])
+            bad(info.curvesPath + ": P claims " + std::to_string(pInfo.numSamples) +
+                " samples, more than abc_max_samples (" +
+                std::to_string(info.maxSamples[pInfo.timeSampling]) + ") of its time sampling " +
+                std::to_string(pInfo.timeSampling));
         info.frames = int(pInfo.numSamples);
         const uint32_t ts = pInfo.timeSampling;
         if (ts == 0) {
@@ -390,7 +496,15 @@ CurveCacheReader::CurveCacheReader(const std::filesystem::path& path)
     : mImpl(std::make_unique<Impl>()) {
     QuietHdf5 quiet;
     mImpl->file = path.string();
-    mImpl->open(path);
+    try {
+        mImpl->open(path);
+    } catch (...) {
+        // Close the file's ids now, while HDF5's error printing is still off.
+        mImpl->geom.reset();
+        mImpl->fileId.reset();
+        H5Eclear2(H5E_DEFAULT);
+        throw;
+    }
 }
 
 CurveCacheReader::~CurveCacheReader() {
@@ -436,15 +550,18 @@ std::vector<float> CurveCacheReader::widths() const {
 }
 
 Box3d CurveCacheReader::bounds(int sample) const {
-    QuietHdf5 quiet;
     const Impl& m = *mImpl;
     m.checkSample(sample);
-    auto v = m.readScalar<double>(".selfBnds", m.boundsInfo, m.resolve(m.boundsInfo, sample),
-                                  H5T_NATIVE_DOUBLE);
+    const uint32_t index = m.resolve(m.boundsInfo, sample);
+    if (index == m.boundsIndex) return m.boundsValue;
+    QuietHdf5 quiet;
+    auto v = m.readScalar<double>(".selfBnds", m.boundsInfo, index, H5T_NATIVE_DOUBLE);
     if (v.size() != 6) m.bad(".selfBnds sample " + std::to_string(sample) + " is not 6 doubles");
     Box3d b;
     b.min = Vec3d(v[0], v[1], v[2]);
     b.max = Vec3d(v[3], v[4], v[5]);
+    m.boundsIndex = index;
+    m.boundsValue = b;
     return b;
 }
 

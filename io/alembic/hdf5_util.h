@@ -32,6 +32,25 @@ private:
 /// The innermost descriptions on the current HDF5 error stack ("" when it is empty); clears it.
 std::string hdf5ErrorText();
 
+/// A new file-access property list (the caller closes it) for reading files that may be
+/// damaged or hostile: a read-only POSIX file driver of this module that refuses anything but
+/// a regular file (never blocking on a FIFO), reads with pread(2) and zero-fills past the end
+/// of the file, and has no metadata accumulator. HDF5 1.10's accumulator copies from wild
+/// offsets when a damaged file holds an address past its end (a crash in H5F__accum_read);
+/// without it such a read fails with an HDF5 error. Returns a negative id on failure.
+hid_t safeReadFapl();
+
+/// A new file-access property list (the caller closes it) for writing: a POSIX file driver of
+/// this module with the features of HDF5's own, plus discardWrites().
+hid_t writerFapl();
+
+/// For a file opened through writerFapl() that is being abandoned (a write failed, the disk is
+/// full): every later write and the final truncation succeed without touching the file, so
+/// that closing it cannot fail. HDF5 1.10 keeps a file whose H5Fclose failed in its id table
+/// and crashes on it at exit (H5_term_library); the temporary file is deleted anyway.
+/// Returns false when `file` does not use that driver.
+bool discardWrites(hid_t file);
+
 /// An owned HDF5 id of any kind, closed by the matching H5?close.
 class Hid {
 public:

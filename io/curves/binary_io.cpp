@@ -6,23 +6,14 @@
 #include <sys/stat.h>
 
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 
 namespace hairsr {
 
 BinaryReader::BinaryReader(const std::filesystem::path& path) : mName(path.string()) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw IoError(mName + ": no such file");
-    if (std::filesystem::is_directory(path, ec))
-        throw IoError(mName + ": is a directory, not a file");
-    mFp = std::fopen(path.c_str(), "rb");
-    if (!mFp) throw IoError(mName + ": cannot be opened for reading: " + std::strerror(errno));
-    struct stat st;
-    if (::fstat(::fileno(mFp), &st) != 0 || st.st_size < 0) {
-        std::fclose(mFp);
-        mFp = nullptr;
-        throw IoError(mName + ": cannot tell its size");
-    }
-    mSize = uint64_t(st.st_size);
+    // Refuses FIFOs, devices, directories, symlink loops and unreadable files with a message
+    // that names the file (a FIFO is never opened in blocking mode).
+    mFp = openInputFile(path, "", &mSize);
 }
 
 BinaryReader::~BinaryReader() {

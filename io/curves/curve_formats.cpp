@@ -8,9 +8,9 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 #include "io/curves/curve_codecs.h"
 #include "io/mesh/mesh_import.h"
 
@@ -64,15 +64,13 @@ std::string curveFormatName(CurveFormat f) {
 }
 
 CurveFormat detectCurveFormat(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw IoError(path.string() + ": no such file");
-    if (std::filesystem::is_directory(path, ec))
-        throw IoError(path.string() + ": is a directory, not a file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path.string() + ": cannot be opened for reading");
     char magic[8] = {};
-    in.read(magic, sizeof magic);
-    const std::streamsize got = in.gcount();
+    size_t got = 0;
+    {
+        std::FILE* fp = openInputFile(path);  // refuses FIFOs, devices, directories, ...
+        got = std::fread(magic, 1, sizeof magic, fp);
+        std::fclose(fp);
+    }
     if (got >= 4 && std::memcmp(magic, "HAIR", 4) == 0) return CurveFormat::CyHair;
     if (got >= 8 && std::memcmp(magic, kHdf5Signature, 8) == 0) return CurveFormat::AlembicCache;
     if (got >= 5 && std::memcmp(magic, "Ogawa", 5) == 0)

@@ -10,6 +10,7 @@
 
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 
 namespace hairsr {
 
@@ -73,23 +74,32 @@ void writePng(const std::filesystem::path& path, const Image8& image) {
 }
 
 Image8 readPng(const std::filesystem::path& path) {
-    FilePtr f(std::fopen(path.c_str(), "rb"));
-    if (!f) throw IoError(path.string() + ": cannot open file");
+    uint64_t fileBytes = 0;
+    FilePtr f(openInputFile(path, "", &fileBytes));  // refuses FIFOs, devices, directories
     unsigned char sig[8];
     if (std::fread(sig, 1, 8, f.get()) != 8 || png_sig_cmp(sig, 0, 8) != 0)
         throw FormatError(path.string() + ": not a PNG file");
-    std::string what;
-    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &what, pngError, pngWarning);
+    // Everything libpng's longjmp may skip over lives outside this frame's locals: the error
+    // text and the image are owned through pointers fixed before setjmp().
+    auto what = std::make_unique<std::string>();
+    auto img = std::make_unique<Image8>();
+    png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, what.get(), pngError, pngWarning);
     png_infop info = png ? png_create_info_struct(png) : nullptr;
     if (!png || !info) {
         png_destroy_read_struct(&png, &info, nullptr);
         throw IoError(path.string() + ": out of memory in libpng");
     }
-    Image8 img;
-    if (setjmp(png_jmpbuf(png))) {
-        png_destroy_read_struct(&png, &info, nullptr);
-        throw FormatError(path.string() + ": " + what);
-    }
+    struct ReadGuard {
+        png_structp* png;
+        png_infop* info;
+        ~ReadGuard() { png_destroy_read_struct(png, info, nullptr); }
+    } guard{&png, &info};
+    if (setjmp(png_jmpbuf(png))) throw FormatError(path.string() + ": " + *what);
+    // No picture the project reads is larger; a header that claims more is refused before
+    // anything is allocated from it.
+    constexpr uint32_t kMaxSide = 16384;
+    png_set_user_limits(png, kMaxSide, kMaxSide);
+    png_set_chunk_malloc_max(png, 64u << 20);
     png_init_io(png, f.get());
     png_set_sig_bytes(png, 8);
     png_read_info(png, info);
@@ -98,13 +108,16 @@ Image8 readPng(const std::filesystem::path& path) {
     png_set_palette_to_rgb(png);
     png_set_expand_gray_1_2_4_to_8(png);
     png_read_update_info(png, info);
-    img.width = int(png_get_image_width(png, info));
-    img.height = int(png_get_image_height(png, info));
-    img.channels = int(png_get_channels(png, info));
-    img.pixels.resize(size_t(img.width) * img.height * img.channels);
-    for (int y = 0; y < img.height; ++y) png_read_row(png, img.at(0, y), nullptr);
-    png_destroy_read_struct(&png, &info, nullptr);
-    return img;
+    img->width = int(png_get_image_width(png, info));
+    img->height = int(png_get_image_height(png, info));
+    img->channels = int(png_get_channels(png, info));
+    if (img->width <= 0 || img->height <= 0 || img->channels < 1 || img->channels > 4)
+        throw FormatError(path.string() + ": a " + std::to_string(img->width) + "x" +
+                          std::to_string(img->height) + "x" + std::to_string(img->channels) +
+                          " PNG is not an image hairsr reads");
+    img->pixels.resize(size_t(img->width) * img->height * img->channels);
+    for (int y = 0; y < img->height; ++y) png_read_row(png, img->at(0, y), nullptr);
+    return std::move(*img);
 }
 
 }  // namespace hairsr

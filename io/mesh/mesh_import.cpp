@@ -3,16 +3,18 @@
 // its error string, or an exception escaping it) are translated here into hairsr errors.
 #include "io/mesh/mesh_import.h"
 
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include <cstring>
-#include <fstream>
+#include <sys/stat.h>
 #include <functional>
 #include <unordered_map>
 
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 
 namespace hairsr {
 
@@ -20,17 +22,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void checkReadable(const fs::path& path) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) throw IoError(path.string() + ": no such file");
-    if (fs::is_directory(path, ec)) throw IoError(path.string() + ": is a directory, not a file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path.string() + ": cannot be opened for reading");
-}
+/// assimp's file access, but refusing anything that is not a regular file: a material
+/// library, texture or buffer that names a FIFO or a device (`mtllib /dev/zero`) must not block
+/// or read forever. assimp reports such a file as one it cannot open.
+class RegularFileIOSystem : public Assimp::DefaultIOSystem {
+public:
+    bool Exists(const char* file) const override {
+        struct stat st;
+        return file && ::stat(file, &st) == 0 && S_ISREG(st.st_mode);
+    }
+    Assimp::IOStream* Open(const char* file, const char* mode = "rb") override {
+        if (!file || !mode) return nullptr;
+        if (std::strchr(mode, 'r') && !Exists(file)) return nullptr;
+        return Assimp::DefaultIOSystem::Open(file, mode);
+    }
+};
 
 /// Runs assimp on `path`; never returns null.
 const aiScene* importScene(Assimp::Importer& importer, const fs::path& path, unsigned flags) {
-    checkReadable(path);
+    checkInputFile(path);  // a regular, readable file (never a FIFO: that would block)
+    importer.SetIOHandler(new RegularFileIOSystem);  // the importer owns it
     const aiScene* scene = nullptr;
     try {
         scene = importer.ReadFile(path.string(), flags);

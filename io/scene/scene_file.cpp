@@ -2,7 +2,10 @@
 // nlohmann-json leaf for scene files.
 #include "io/scene/scene_file.h"
 
+#include <climits>
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -11,6 +14,7 @@
 
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 
 namespace hairsr {
 
@@ -20,6 +24,14 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+/// Scene files are small (a few kB); a larger one is refused before it is read or parsed, so
+/// that a hostile or mistaken file (a 100 MB string, a cache renamed .json) costs no memory.
+constexpr uint64_t kMaxSceneBytes = 16u << 20;
+/// JSON nesting deeper than any scene needs is refused while parsing.
+constexpr int kMaxSceneDepth = 64;
+
+/// A value quoted in an error message: at most a short prefix of it.
+std::string quoteValue(const std::string& value) { return "\"" + shortForMessage(value, 60) + "\""; }
 
 const char* typeName(const json& j) {
     switch (j.type()) {
@@ -45,7 +57,9 @@ public:
     }
 
     [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-        throw SceneError(mFile.string() + ": " + key + ": " + what);
+        // Keys come from the file too: a 100 MB unknown key must not become a 100 MB message.
+        throw SceneError(mFile.string() + ": " + shortForMessage(key, 200) + ": " +
+                         shortForMessage(what, 400));
     }
     std::string keyPath(const std::string& key) const { return mPath.empty() ? key : mPath + "." + key; }
     bool has(const std::string& key) const { return mJson.contains(key); }
@@ -73,6 +87,12 @@ public:
         const json* j = required ? &require(key) : get(key);
         if (!j) return def;
         if (!j->is_number_integer()) fail(keyPath(key), std::string("expected an integer, got ") + typeName(*j));
+        // get<int>() would wrap a larger value silently (2^32 + 1 -> 1).
+        const bool tooLarge = j->is_number_unsigned() ? j->get<uint64_t>() > uint64_t(INT_MAX)
+                                                      : j->get<int64_t>() > INT_MAX;
+        if (tooLarge || (!j->is_number_unsigned() && j->get<int64_t>() < INT_MIN))
+            fail(keyPath(key), "integer out of range (must fit in 32 bits: " +
+                                   std::to_string(INT_MIN) + " to " + std::to_string(INT_MAX) + ")");
         return j->get<int>();
     }
     bool boolean(const std::string& key, bool def) {
@@ -207,7 +227,7 @@ ColliderDesc readCollider(const json& j, const std::string& path, const fs::path
         c.b = r.vec3("b", {}, true);
         c.radius = r.number("radius", 0, true);
     } else {
-        r.fail(r.keyPath("type"), "must be \"mesh\", \"sphere\" or \"capsule\", got \"" + type + "\"");
+        r.fail(r.keyPath("type"), "must be \"mesh\", \"sphere\" or \"capsule\", got " + quoteValue(type));
     }
     if (c.shape != ColliderShape::Mesh && !(c.radius > 0))
         r.fail(r.keyPath("radius"), "must be positive (scene units)");
@@ -215,7 +235,7 @@ ColliderDesc readCollider(const json& j, const std::string& path, const fs::path
     if (attach == "static") c.attach = ColliderAttach::Static;
     else if (attach == "head") c.attach = ColliderAttach::Head;
     else if (attach == "own") c.attach = ColliderAttach::Own;
-    else r.fail(r.keyPath("attach"), "must be \"static\", \"head\" or \"own\", got \"" + attach + "\"");
+    else r.fail(r.keyPath("attach"), "must be \"static\", \"head\" or \"own\", got " + quoteValue(attach));
     if (const json* m = r.get("motion")) {
         if (c.attach != ColliderAttach::Own)
             r.fail(r.keyPath("motion"), "only a collider with \"attach\": \"own\" has its own motion");
@@ -227,16 +247,103 @@ ColliderDesc readCollider(const json& j, const std::string& path, const fs::path
     return c;
 }
 
+std::string tooLarge(const fs::path& file, uint64_t bytes) {
+    return file.string() + ": " + std::to_string(bytes) + " bytes is too large for a scene file (at most " +
+           std::to_string(kMaxSceneBytes >> 20) + " MiB; scenes refer to their data files, they do not hold them)";
+}
+
+/// Where the parser is, as a key path ("frames.fps", "colliders[1].radius"), kept up to date by
+/// the parser callback so that a JSON error can name the key it happened in.
+class KeyTracker {
+public:
+    bool event(int depth, json::parse_event_t ev, const json& parsed) {
+        switch (ev) {
+        case json::parse_event_t::object_start:
+        case json::parse_event_t::array_start:
+            if (depth >= kMaxSceneDepth) throw TooDeep();
+            startElement();
+            mStack.push_back({ev == json::parse_event_t::array_start, {}, 0});
+            break;
+        case json::parse_event_t::object_end:
+        case json::parse_event_t::array_end:
+            if (!mStack.empty()) mStack.pop_back();
+            break;
+        case json::parse_event_t::key:
+            if (!mStack.empty()) mStack.back().key = parsed.is_string() ? parsed.get<std::string>() : "";
+            break;
+        case json::parse_event_t::value:
+            startElement();
+            break;
+        }
+        return true;
+    }
+    /// The key path of the value being parsed ("" at the top level).
+    std::string path() const {
+        std::string out;
+        for (size_t i = 0; i < mStack.size(); ++i) {
+            const Frame& f = mStack[i];
+            if (f.array) {
+                // The element in progress: a container child has been counted, a scalar not yet.
+                const size_t index = i + 1 < mStack.size() ? f.count - 1 : f.count;
+                out += "[" + std::to_string(index) + "]";
+            } else if (!f.key.empty()) {
+                out += (out.empty() ? "" : ".") + shortForMessage(f.key, 60);
+            }
+        }
+        return out;
+    }
+    struct TooDeep {};
+
+private:
+    void startElement() {
+        if (!mStack.empty() && mStack.back().array) ++mStack.back().count;
+    }
+    struct Frame {
+        bool array;
+        std::string key;
+        size_t count;
+    };
+    std::vector<Frame> mStack;
+};
+
+/// nlohmann's message without its "[json.exception.xxx.NNN] " prefix, at most a short prefix
+/// of it (it quotes the offending token, which can be megabytes long).
+std::string jsonMessage(const json::exception& e) {
+    std::string m = e.what();
+    if (m.rfind("[json.exception.", 0) == 0) {
+        const size_t close = m.find("] ");
+        if (close != std::string::npos) m = m.substr(close + 2);
+    }
+    return shortForMessage(m, 200);
+}
+
+json parseJson(const std::string& text, const fs::path& file) {
+    if (text.size() > kMaxSceneBytes) throw SceneError(tooLarge(file, text.size()));
+    KeyTracker where;
+    try {
+        return json::parse(text, [&](int depth, json::parse_event_t ev, json& parsed) {
+            return where.event(depth, ev, parsed);
+        });
+    } catch (const KeyTracker::TooDeep&) {
+        throw SceneError(file.string() + ": " + (where.path().empty() ? "" : where.path() + ": ") +
+                         "nested deeper than " + std::to_string(kMaxSceneDepth) +
+                         " levels (not a scene file)");
+    } catch (const json::out_of_range& e) {
+        // e.g. "fps": 1e999 (number overflow): a value no double holds.
+        throw SceneError(file.string() + ": " + (where.path().empty() ? "" : where.path() + ": ") +
+                         jsonMessage(e) + " (numbers must be finite doubles)");
+    } catch (const json::exception& e) {
+        throw SceneError(file.string() + ": not valid JSON" +
+                         (where.path().empty() ? "" : " (in " + where.path() + ")") + ": " +
+                         jsonMessage(e));
+    }
+}
+
 }  // namespace
 
 SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
     const fs::path file = fileIn.empty() ? fs::path("scene.json") : fs::absolute(fileIn);
-    json root;
-    try {
-        root = json::parse(text);
-    } catch (const json::parse_error& e) {
-        throw SceneError(file.string() + ": not valid JSON: " + e.what());
-    }
+    const json root = parseJson(text, file);
     ObjectReader r(root, "", file);
     SceneDesc s;
     s.file = file;
@@ -244,8 +351,8 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
         const json* v = r.get("hairsr_scene");
         if (!v) r.fail("hairsr_scene", "missing: a scene file starts with \"hairsr_scene\": 1");
         if (!v->is_number_integer()) r.fail("hairsr_scene", std::string("expected an integer version, got ") + typeName(*v));
-        if (v->get<int>() != kSceneVersion)
-            r.fail("hairsr_scene", "version " + std::to_string(v->get<int>()) + " is not supported (this hairsr reads version " + std::to_string(kSceneVersion) + ")");
+        if (v->dump() != std::to_string(kSceneVersion))
+            r.fail("hairsr_scene", "version " + shortForMessage(v->dump(), 24) + " is not supported (this hairsr reads version " + std::to_string(kSceneVersion) + ")");
     }
     s.metresPerUnit = r.number("metres_per_unit", 1.0);
     if (!(s.metresPerUnit > 0)) r.fail("metres_per_unit", "must be positive");
@@ -269,7 +376,7 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
         s.groom.format = gr.string("format", "auto");
         static const std::set<std::string> formats{"auto", "hair", "data", "tfx", "obj", "abc"};
         if (!formats.count(s.groom.format))
-            gr.fail("groom.format", "must be one of auto, hair, data, tfx, obj, abc; got \"" + s.groom.format + "\"");
+            gr.fail("groom.format", "must be one of auto, hair, data, tfx, obj, abc; got " + quoteValue(s.groom.format));
         s.groom.unitScale = gr.number("unit_scale", 1.0);
         if (!(s.groom.unitScale > 0)) gr.fail("groom.unit_scale", "must be positive");
         int samples = gr.integer("samples", 0);
@@ -304,7 +411,7 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
         UpresSettings& up = s.upres;
         up.groomRole = ur.string("groom_role", up.groomRole);
         if (up.groomRole != "dense" && up.groomRole != "guides")
-            ur.fail("upres.groom_role", "must be \"dense\" or \"guides\", got \"" + up.groomRole + "\"");
+            ur.fail("upres.groom_role", "must be \"dense\" or \"guides\", got " + quoteValue(up.groomRole));
         int dense = ur.integer("dense_count", int(up.denseCount));
         if (dense < 1 || dense > 50000000) ur.fail("upres.dense_count", "must be between 1 and 50,000,000");
         up.denseCount = uint32_t(dense);
@@ -321,7 +428,7 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
         up.method = ur.string("method", up.method);
         up.field = ur.string("field", up.field);
         if (up.field != "rotation" && up.field != "displacement")
-            ur.fail("upres.field", "must be \"rotation\" or \"displacement\", got \"" + up.field + "\"");
+            ur.fail("upres.field", "must be \"rotation\" or \"displacement\", got " + quoteValue(up.field));
         up.model = ur.filePath("model", false);
         up.scalpRadius = ur.number("scalp_radius", up.scalpRadius);
         if (up.scalpRadius < 0) ur.fail("upres.scalp_radius", "must be >= 0 (scene units; 0 = automatic)");
@@ -339,12 +446,16 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
 }
 
 SceneDesc loadScene(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw IoError(file.string() + ": cannot open scene file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) throw IoError(file.string() + ": read failed");
-    return parseScene(ss.str(), file);
+    uint64_t size = 0;
+    // A regular, readable file (a FIFO would block, a directory or a symlink loop would give
+    // an unnamed error).
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> fp(openInputFile(file, "scene file", &size),
+                                                        &std::fclose);
+    if (size > kMaxSceneBytes) throw SceneError(tooLarge(file, size));
+    std::string text(size_t(size), '\0');
+    if (size > 0 && std::fread(text.data(), 1, text.size(), fp.get()) != text.size())
+        throw IoError(file.string() + ": read failed (the scene file changed while it was read?)");
+    return parseScene(text, file);
 }
 
 namespace {
