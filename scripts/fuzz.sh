@@ -37,7 +37,8 @@ if [ ! -f "$build/CMakeCache.txt" ]; then
     -DHAIRSR_FUZZ=ON -DHAIRSR_BUILD_BENCH=OFF "${launcher[@]}" \
     -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" >/dev/null
 fi
-cmake --build "$build" --target "fuzz_$target" --parallel "${HAIRSR_JOBS:-2}"
+# Two runs may start at once (two targets side by side): one build at a time.
+flock "$build/.build.lock" cmake --build "$build" --target "fuzz_$target" --parallel "${HAIRSR_JOBS:-2}"
 
 work="$build/corpus/$target"
 mkdir -p "$work"

@@ -298,9 +298,13 @@ struct CurveCacheReader::Impl {
     /// and must not make a reader loop over billions of samples.
     void checkStoredSamples(const std::string& name, const PropertyInfo& pi, bool array) const {
         const std::string where = info.curvesPath + "/.prop/.geom/" + name;
-        if (pi.numSamples > uint32_t(INT_MAX))
+        // Samples after the last stored one repeat it, so a count is not bounded by the file
+        // size; it is bounded here (ten million samples: 115 hours at 24 fps) so that reading
+        // every sample of a cache ends in reasonable time.
+        constexpr uint32_t kMaxSamples = 10000000;
+        if (pi.numSamples > kMaxSamples)
             bad("property " + where + " claims " + std::to_string(pi.numSamples) +
-                " samples (more than 2^31-1)");
+                " samples (more than the 10,000,000 a cache may hold; damaged file?)");
         if (pi.lastChanged == 0) return;  // only .smp0 is stored
         const uint64_t stored = uint64_t(pi.lastChanged) - pi.firstChanged + 1;
         const std::string g = name + ".smpi";

@@ -76,8 +76,16 @@ StrandSet readCyHair(const std::filesystem::path& path, CurveReadInfo& info) {
                     formatBytes(expected) + ", the file has " + formatBytes(in.size()),
                 4);
 
+    // Without a segments array, the strand count must agree with the point count before it
+    // sizes anything (a header claiming 2^28 strands of 16 points must not allocate 1 GB).
+    if (!(h.flags & kHasSegments) && S * (uint64_t(h.defaultSegments) + 1) != P)
+        in.fail("counts do not add up: " + std::to_string(S) + " strands x (" +
+                    std::to_string(h.defaultSegments) + " default segments + 1) = " +
+                    std::to_string(S * (uint64_t(h.defaultSegments) + 1)) +
+                    " points, the header says " + std::to_string(P),
+                16);
     StrandSet out;
-    out.offsets.resize(S + 1);  // bounded: 2*S <= file size or (default count) S <= P
+    out.offsets.resize(S + 1);  // bounded: 2*S <= file size, or S <= P (checked above)
     out.offsets[0] = 0;
     if (h.flags & kHasSegments) {
         std::vector<uint16_t> seg(S);

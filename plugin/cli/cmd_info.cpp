@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 #include "core/strand/stats.h"
 #include "io/alembic/curve_cache.h"
 #include "io/curves/curve_formats.h"
@@ -63,9 +64,11 @@ void printStrands(const json& j) {
 }
 
 bool hasMagic(const fs::path& p, const char* magic, size_t n) {
-    std::ifstream in(p, std::ios::binary);
+    std::FILE* f = openInputFile(p);  // checked by runInfo: a regular, readable file
     std::string buf(n, '\0');
-    return in.read(buf.data(), std::streamsize(n)) && buf == std::string(magic, n);
+    const bool ok = std::fread(buf.data(), 1, n, f) == n && buf == std::string(magic, n);
+    std::fclose(f);
+    return ok;
 }
 
 json cacheInfo(const fs::path& path) {
@@ -92,7 +95,9 @@ json cacheInfo(const fs::path& path) {
 
 int runInfo(const std::string& file, bool asJson, const std::string& format, double unitScale) {
     const fs::path path(file);
-    if (!fs::exists(path)) throw IoError(file + ": no such file");
+    // A FIFO would block, a symlink loop or a missing permission would give no file name:
+    // every reader checks this too, but info peeks at the file before choosing one.
+    checkInputFile(path);
     const std::string ext = path.extension().string();
     json j;
     if (ext == ".json") {

@@ -5,3 +5,7 @@ add_dependencies(test_cli hairsr hairsr-bake)
 target_compile_definitions(test_cli PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 # The bake's writer thread (in-process, no executables needed).
 hairsr_test(test_bake_job SOURCES test_bake_job.cpp LIBS hairsr_cli hairsr_io_alembic LABELS cli)
+# Issue 16's input/output reproducers through the tools (damaged caches, full disks, FIFOs, ...).
+hairsr_test(test_cli_inputs SOURCES test_cli_inputs.cpp LIBS HDF5::HDF5 LABELS cli TIMEOUT 600)
+add_dependencies(test_cli_inputs hairsr)
+target_compile_definitions(test_cli_inputs PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
