@@ -4,6 +4,7 @@
 #   scripts/fuzz.sh TARGET MINUTES [extra libFuzzer options]
 #   scripts/fuzz.sh all MINUTES        every target in turn, MINUTES each
 # TARGET: cyhair usc_data tressfx obj_polylines curve_cache mesh scene.
+# Extra options go to libFuzzer, e.g. `-fork=1 -ignore_crashes=1` to go on after a finding.
 # Builds build-fuzz/ with clang (-DHAIRSR_FUZZ=ON, ASan + UBSan + libFuzzer coverage) the first
 # time; only the fuzz targets and the libraries they need are built. New interesting inputs go
 # to build-fuzz/corpus/TARGET (a working copy seeded from tests/fuzz/corpus/TARGET); a crasher
@@ -55,6 +56,11 @@ rc=${PIPESTATUS[0]}
 set -e
 execs=$(grep -E "stat::number_of_executed_units" "$log" | awk '{print $2}' | tail -1)
 secs=$(grep -E "Done [0-9]+ runs in" "$log" | sed -E 's/.*in ([0-9]+) second.*/\1/' | tail -1)
+if [ -z "$execs" ]; then  # -fork=N mode: the last "#N: cov: ... time: Ss" line
+  last=$(grep -E "^#[0-9]+: cov:" "$log" | tail -1)
+  execs=$(echo "$last" | sed -E 's/^#([0-9]+):.*/\1/')
+  secs=$(echo "$last" | sed -E 's/.* time: ([0-9]+)s.*/\1/')
+fi
 crashes=$(ls tests/fuzz/corpus/"$target"/ | grep -cE '^(crash|timeout|oom|leak)-' || true)
 echo "fuzz $target: executions ${execs:-?}, seconds ${secs:-?}, exit $rc, crash files in tests/fuzz/corpus/$target: $crashes"
 exit $rc

@@ -1,7 +1,15 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 # The test tree mirrors the source tree: tests/core/<module>, tests/io/<module>, tests/plugin.
-file(GLOB _dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/core/* ${CMAKE_CURRENT_SOURCE_DIR}/io/*
-     ${CMAKE_CURRENT_SOURCE_DIR}/plugin/*)
+include(HairsrSanitize)
+if(HAIRSR_SANITIZE)
+  # The sanitizer configuration runs the tests of what reads and writes files: io, core/base
+  # (AtomicFile, input checks), the command-line tools, and the fuzz corpus replays.
+  file(GLOB _dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/io/* ${CMAKE_CURRENT_SOURCE_DIR}/core/base
+       ${CMAKE_CURRENT_SOURCE_DIR}/plugin/cli)
+else()
+  file(GLOB _dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/core/* ${CMAKE_CURRENT_SOURCE_DIR}/io/*
+       ${CMAKE_CURRENT_SOURCE_DIR}/plugin/*)
+endif()
 list(SORT _dirs)
 foreach(d ${_dirs})
   if(IS_DIRECTORY ${d} AND EXISTS ${d}/CMakeLists.txt)

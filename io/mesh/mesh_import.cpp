@@ -38,9 +38,48 @@ public:
     }
 };
 
+/// assimp 5.2 loops forever on a PLY file whose header is cut short (found by fuzzing:
+/// tests/fuzz/corpus/mesh/found-hang-ply-header-without-end.bin). A file that starts like a
+/// PLY file must therefore have a header assimp can finish: printable lines of the PLY
+/// keywords up to an `end_header` line within the first 64 KB.
+void checkPlyHeader(const fs::path& path) {
+    std::FILE* f = openInputFile(path);
+    char buf[65536];
+    const size_t n = std::fread(buf, 1, sizeof buf, f);
+    std::fclose(f);
+    const std::string head(buf, n);
+    if (head.compare(0, 4, "ply\n") != 0 && head.compare(0, 5, "ply\r\n") != 0) return;
+    static const char* const kKeywords[] = {"ply",      "format",  "comment",   "obj_info",
+                                            "element",  "property", "end_header"};
+    size_t pos = 0, line = 1;
+    while (pos < head.size()) {
+        size_t end = head.find('\n', pos);
+        if (end == std::string::npos) break;
+        std::string l = head.substr(pos, end - pos);
+        if (!l.empty() && l.back() == '\r') l.pop_back();
+        for (char c : l)
+            if ((unsigned char)c < 32 && c != '\t')
+                throw FormatError(path.string() + ": PLY header line " + std::to_string(line) +
+                                  " holds a control character");
+        const std::string word = l.substr(0, l.find_first_of(" \t"));
+        bool known = false;
+        for (const char* k : kKeywords) known = known || word == k;
+        if (!known)
+            throw FormatError(path.string() + ": PLY header line " + std::to_string(line) +
+                              " starts with '" + shortForMessage(word, 40) +
+                              "', not a PLY keyword");
+        if (word == "end_header") return;
+        pos = end + 1;
+        ++line;
+    }
+    throw FormatError(path.string() + ": PLY header has no end_header line in its first " +
+                      std::to_string(sizeof buf / 1024) + " KB");
+}
+
 /// Runs assimp on `path`; never returns null.
 const aiScene* importScene(Assimp::Importer& importer, const fs::path& path, unsigned flags) {
     checkInputFile(path);  // a regular, readable file (never a FIFO: that would block)
+    checkPlyHeader(path);
     importer.SetIOHandler(new RegularFileIOSystem);  // the importer owns it
     const aiScene* scene = nullptr;
     try {

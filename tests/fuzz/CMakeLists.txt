@@ -32,3 +32,13 @@ foreach(t cyhair usc_data tressfx obj_polylines curve_cache mesh scene)
            COMMAND fuzz_${t} ${_replay_args} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${t})
   set_tests_properties(fuzz_replay_${t} PROPERTIES TIMEOUT 300 LABELS "unit;fuzz")
 endforeach()
+
+# Inputs on which libhdf5 1.10 (Debian 12) itself over-reads while decoding a damaged object
+# header (AddressSanitizer reports it inside libhdf5; see docs/testing.md). hairsr cannot fix
+# the library; the normal build checks that these give a clean error and no crash. They are
+# not replayed under the sanitizers.
+if(NOT HAIRSR_FUZZ AND NOT HAIRSR_SANITIZE)
+  add_test(NAME fuzz_replay_curve_cache_hdf5_known
+           COMMAND fuzz_curve_cache ${CMAKE_CURRENT_SOURCE_DIR}/hdf5_known/curve_cache)
+  set_tests_properties(fuzz_replay_curve_cache_hdf5_known PROPERTIES TIMEOUT 300 LABELS "unit;fuzz")
+endif()
