@@ -45,10 +45,11 @@ work="$build/corpus/$target"
 mkdir -p "$work"
 cp -n tests/fuzz/corpus/"$target"/* "$work"/ 2>/dev/null || true
 log="$build/fuzz_$target.log"
-# One process; leaks are not crashes here (HDF5 and assimp keep global state); each input
+# One process; leaks are not crashes here (HDF5 and assimp keep global state); a failed
+# allocation returns null as glibc's malloc does (HDF5 checks for it); each input
 # gets at most 10 s and 2 GB.
 set +e
-ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
+ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:allocator_may_return_null=1 UBSAN_OPTIONS=print_stacktrace=1 \
   "$build/tests/fuzz/fuzz_$target" "$work" \
   -max_total_time=$((minutes * 60)) -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
   -print_final_stats=1 -artifact_prefix="tests/fuzz/corpus/$target/" "$@" 2>&1 | tee "$log" | grep -E "^#[0-9]+ *(DONE|pulse|INITED)|ERROR|SUMMARY|crash-|timeout-|oom-" || true

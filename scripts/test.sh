@@ -23,7 +23,7 @@ if [ "$sanitize" = 1 ]; then
   cmake --build build-asan --parallel "${HAIRSR_JOBS:-$(nproc)}"
   echo "hairsr tests: sanitizer configuration (build-asan) built in $(( $(date +%s) - start )) s" >&2
   # Leaks are not checked: libtorch, HDF5 and assimp keep global state until exit.
-  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:detect_stack_use_after_return=1 \
+  ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:detect_stack_use_after_return=1:allocator_may_return_null=1 \
   UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     ctest --test-dir build-asan --output-on-failure --no-tests=error -j "$(nproc)"
 fi

@@ -174,6 +174,15 @@ herr_t posixRead(H5FD_t* file, H5FD_mem_t, hid_t, haddr_t addr, size_t size, voi
         pushError("posixRead", H5E_OVERFLOW, "read at an address outside the file");
         return -1;
     }
+    // HDF5 reads a little past the end of a file only speculatively (an object header's
+    // first bytes); a larger read past the end of a file opened for reading comes from a
+    // damaged size or address (a B-tree node "of 4 TB") and is refused before HDF5 fills
+    // gigabytes with zeros.
+    constexpr haddr_t kSlack = 1 << 16;
+    if (!f->writable && addr + haddr_t(size) > f->eof + kSlack) {
+        pushError("posixRead", H5E_OVERFLOW, "read past the end of the file (damaged size?)");
+        return -1;
+    }
     auto* out = static_cast<unsigned char*>(buf);
     // Past the end of the file reads as zeros (as HDF5's own POSIX driver does).
     const size_t inFile =

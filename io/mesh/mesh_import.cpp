@@ -8,6 +8,8 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
 #include <sys/stat.h>
 #include <functional>
@@ -48,7 +50,19 @@ void checkPlyHeader(const fs::path& path) {
     const size_t n = std::fread(buf, 1, sizeof buf, f);
     std::fclose(f);
     const std::string head(buf, n);
-    if (head.compare(0, 4, "ply\n") != 0 && head.compare(0, 5, "ply\r\n") != 0) return;
+    // assimp takes a file for PLY by its extension or by a line starting with "ply" (any
+    // case) near its start; such a file must start with an exact "ply" line.
+    std::string ext = path.extension().string();
+    for (char& c : ext) c = char(std::tolower((unsigned char)c));
+    bool looksPly = ext == ".ply";
+    for (size_t i = 0; i + 3 <= std::min<size_t>(head.size(), 200) && !looksPly; ++i)
+        looksPly = (i == 0 || head[i - 1] == '\n' || head[i - 1] == '\r') &&
+                   std::tolower((unsigned char)head[i]) == 'p' &&
+                   std::tolower((unsigned char)head[i + 1]) == 'l' &&
+                   std::tolower((unsigned char)head[i + 2]) == 'y';
+    if (!looksPly) return;
+    if (head.compare(0, 4, "ply\n") != 0 && head.compare(0, 5, "ply\r\n") != 0)
+        throw FormatError(path.string() + ": a PLY file must start with a \"ply\" line");
     static const char* const kKeywords[] = {"ply",      "format",  "comment",   "obj_info",
                                             "element",  "property", "end_header"};
     size_t pos = 0, line = 1;

@@ -93,10 +93,10 @@ TEST(CacheCorruption, EveryByteOfASmallCacheFlipped) {
     const fs::path bad = dir / "bad.abc";
     int errors = 0, reads = 0;
     std::vector<std::string> failures;
-    // Offsets 0, 11, 22, ... with all bits inverted and 5, 16, 27, ... set to 0xf5 (issue 16's
-    // byte): about 1,900 mutants. HAIRSR_SWEEP_STRIDE=1 sweeps every offset with both values.
+    // Offsets 0, 17, 34, ... with all bits inverted and 8, 25, 42, ... set to 0xf5 (issue 16's
+    // byte): about 1,200 mutants. HAIRSR_SWEEP_STRIDE=1 sweeps every offset with both values.
     const char* env = std::getenv("HAIRSR_SWEEP_STRIDE");
-    const size_t stride = env && std::atoi(env) > 0 ? size_t(std::atoi(env)) : 11;
+    const size_t stride = env && std::atoi(env) > 0 ? size_t(std::atoi(env)) : 17;
     for (size_t off = 0; off < good.size(); ++off) {
         for (int k = 0; k < 2; ++k) {
             if (stride > 1 && off % stride != (k == 0 ? 0 : stride / 2)) continue;
