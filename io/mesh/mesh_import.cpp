@@ -97,7 +97,7 @@ const aiScene* importScene(Assimp::Importer& importer, const fs::path& path, uns
     importer.SetIOHandler(new RegularFileIOSystem);  // the importer owns it
     const aiScene* scene = nullptr;
     try {
-        scene = importer.ReadFile(path.string(), flags);
+        scene = importer.ReadFile(path.string(), flags & aiProcess_ValidateDataStructure);
     } catch (const std::exception& e) {
         throw FormatError(path.string() + ": assimp failed while reading it: " + e.what());
     } catch (...) {
@@ -110,6 +110,40 @@ const aiScene* importScene(Assimp::Importer& importer, const fs::path& path, uns
     }
     if (!scene->mRootNode)
         throw FormatError(path.string() + ": assimp returned a scene without a root node");
+    // The post-processing steps trust each mesh's primitive-type bits; an importer that sets
+    // them wrong makes assimp abort the process (TriangulateProcess asserts; found by fuzzing
+    // a PLY file: tests/fuzz/corpus/mesh/found-abort-ply-primitive-types.bin). So the file is
+    // read and validated first, the bits are recomputed from the faces, and only then do the
+    // steps run.
+    const unsigned steps = flags & ~unsigned(aiProcess_ValidateDataStructure);
+    if (steps) {
+        for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+            aiMesh* am = scene->mMeshes[m];
+            if (!am) continue;
+            unsigned types = 0;
+            for (unsigned f = 0; f < am->mNumFaces; ++f) {
+                const unsigned n = am->mFaces[f].mNumIndices;
+                if (n == 0)
+                    throw FormatError(path.string() + ": mesh '" + am->mName.C_Str() +
+                                      "', face " + std::to_string(f) + " has no vertices");
+                types |= n == 1   ? aiPrimitiveType_POINT
+                         : n == 2 ? aiPrimitiveType_LINE
+                         : n == 3 ? aiPrimitiveType_TRIANGLE
+                                  : aiPrimitiveType_POLYGON;
+            }
+            am->mPrimitiveTypes = types;
+        }
+        try {
+            scene = importer.ApplyPostProcessing(steps);
+        } catch (const std::exception& e) {
+            throw FormatError(path.string() + ": assimp failed while processing it: " + e.what());
+        }
+        if (!scene) {
+            std::string msg = importer.GetErrorString();
+            throw FormatError(path.string() + ": assimp cannot process it: " +
+                              (msg.empty() ? std::string("no reason given") : msg));
+        }
+    }
     return scene;
 }
 
