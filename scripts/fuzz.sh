@@ -55,10 +55,10 @@ ASAN_OPTIONS=detect_leaks=0:abort_on_error=1:allocator_may_return_null=1 UBSAN_O
   -print_final_stats=1 -artifact_prefix="tests/fuzz/corpus/$target/" "$@" 2>&1 | tee "$log" | grep -E "^#[0-9]+ *(DONE|pulse|INITED)|ERROR|SUMMARY|crash-|timeout-|oom-" || true
 rc=${PIPESTATUS[0]}
 set -e
-execs=$(grep -E "stat::number_of_executed_units" "$log" | awk '{print $2}' | tail -1)
-secs=$(grep -E "Done [0-9]+ runs in" "$log" | sed -E 's/.*in ([0-9]+) second.*/\1/' | tail -1)
+execs=$(grep -E "stat::number_of_executed_units" "$log" | awk '{print $2}' | tail -1 || true)
+secs=$(grep -E "Done [0-9]+ runs in" "$log" | sed -E 's/.*in ([0-9]+) second.*/\1/' | tail -1 || true)
 if [ -z "$execs" ]; then  # -fork=N mode: the last "#N: cov: ... time: Ss" line
-  last=$(grep -E "^#[0-9]+: cov:" "$log" | tail -1)
+  last=$(grep -E "^#[0-9]+: cov:" "$log" | tail -1 || true)
   execs=$(echo "$last" | sed -E 's/^#([0-9]+):.*/\1/')
   secs=$(echo "$last" | sed -E 's/.* time: ([0-9]+)s.*/\1/')
 fi

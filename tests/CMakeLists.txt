@@ -3,9 +3,13 @@
 include(HairsrSanitize)
 if(HAIRSR_SANITIZE)
   # The sanitizer configuration runs the tests of what reads and writes files: io, core/base
-  # (AtomicFile, input checks), the command-line tools, and the fuzz corpus replays.
-  file(GLOB _dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/io/* ${CMAKE_CURRENT_SOURCE_DIR}/core/base
-       ${CMAKE_CURRENT_SOURCE_DIR}/plugin/cli)
+  # (AtomicFile, input checks) and the fuzz corpus replays; with HAIRSR_SANITIZE_CLI=ON also
+  # the command-line tools' tests (which need every module built).
+  option(HAIRSR_SANITIZE_CLI "Also run the CLI tests in the sanitizer configuration" OFF)
+  file(GLOB _dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/io/* ${CMAKE_CURRENT_SOURCE_DIR}/core/base)
+  if(HAIRSR_SANITIZE_CLI)
+    list(APPEND _dirs ${CMAKE_CURRENT_SOURCE_DIR}/plugin/cli)
+  endif()
 else()
   file(GLOB _dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/core/* ${CMAKE_CURRENT_SOURCE_DIR}/io/*
        ${CMAKE_CURRENT_SOURCE_DIR}/plugin/*)
