@@ -90,10 +90,60 @@ void checkPlyHeader(const fs::path& path) {
                       std::to_string(sizeof buf / 1024) + " KB");
 }
 
+/// assimp's OFF reader allocates from the vertex and face counts of the header before it reads
+/// anything (a 168-byte file claiming billions of faces asked for 45 GB; found by fuzzing:
+/// tests/fuzz/corpus/mesh/found-huge-alloc-off-face-count.bin). The counts must fit the file:
+/// a vertex takes at least 6 bytes ("0 0 0\n"), a face at least 2.
+void checkOffCounts(const fs::path& path) {
+    uint64_t size = 0;
+    std::FILE* f = openInputFile(path, "", &size);
+    char buf[4096];
+    const size_t n = std::fread(buf, 1, sizeof buf, f);
+    std::fclose(f);
+    const std::string head(buf, n);
+    std::string ext = path.extension().string();
+    for (char& c : ext) c = char(std::tolower((unsigned char)c));
+    size_t pos = head.find_first_not_of(" \t\r\n");
+    if (pos == std::string::npos) return;
+    const bool magic = head.compare(pos, 3, "OFF") == 0;
+    if (!magic && ext != ".off") return;
+    if (magic) pos += 3;
+    uint64_t counts[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+        while (pos < head.size()) {  // skip blanks and # comments
+            if (head[pos] == '#') {
+                pos = head.find('\n', pos);
+                if (pos == std::string::npos) return;
+            } else if (std::isspace((unsigned char)head[pos])) {
+                ++pos;
+            } else {
+                break;
+            }
+        }
+        uint64_t v = 0;
+        size_t digits = 0;
+        while (pos < head.size() && std::isdigit((unsigned char)head[pos]) && digits < 20) {
+            v = v * 10 + uint64_t(head[pos++] - '0');
+            ++digits;
+        }
+        if (digits == 0) return;  // not counts: assimp reports what is wrong
+        if (digits >= 20 || (pos < head.size() && std::isdigit((unsigned char)head[pos])))
+            v = UINT64_MAX;
+        counts[k] = v;
+    }
+    const bool fits = counts[0] <= size / 6 && counts[1] <= size / 2 &&
+                      counts[0] * 6 + counts[1] * 2 <= size;
+    if (!fits)
+        throw FormatError(path.string() + ": the OFF header claims " + std::to_string(counts[0]) +
+                          " vertices and " + std::to_string(counts[1]) + " faces, more than its " +
+                          std::to_string(size) + " bytes can hold");
+}
+
 /// Runs assimp on `path`; never returns null.
 const aiScene* importScene(Assimp::Importer& importer, const fs::path& path, unsigned flags) {
     checkInputFile(path);  // a regular, readable file (never a FIFO: that would block)
     checkPlyHeader(path);
+    checkOffCounts(path);
     importer.SetIOHandler(new RegularFileIOSystem);  // the importer owns it
     const aiScene* scene = nullptr;
     try {
