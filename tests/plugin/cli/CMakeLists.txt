@@ -3,3 +3,7 @@
 hairsr_test(test_cli SOURCES test_cli.cpp LIBS hairsr_io_alembic hairsr_io_curves hairsr_strand LABELS cli)
 add_dependencies(test_cli hairsr hairsr-bake)
 target_compile_definitions(test_cli PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+# Issue 16's input/output reproducers through the tools (damaged caches, full disks, FIFOs, ...).
+hairsr_test(test_cli_inputs SOURCES test_cli_inputs.cpp LIBS HDF5::HDF5 LABELS cli TIMEOUT 600)
+add_dependencies(test_cli_inputs hairsr)
+target_compile_definitions(test_cli_inputs PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
