@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // CurveCacheReader: reads the first AbcGeom Curves object of an Alembic-HDF5 archive
-// (AbcCoreHDF5 layout, file version -8) with plain libhdf5.
+// (AbcCoreHDF5 layout, file version -8) with plain libhdf5; Ogawa archives go to
+// ogawa_curves.cpp.
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -10,7 +11,9 @@
 #include "core/base/error.h"
 #include "io/alembic/abc_archive.h"
 #include "io/alembic/curve_cache.h"
+#include "io/alembic/curve_cache_common.h"
 #include "io/alembic/hdf5_util.h"
+#include "io/alembic/ogawa_curves.h"
 
 namespace hairsr {
 
@@ -119,11 +122,24 @@ struct CurveCacheReader::Impl {
         return out;
     }
 
-    PropertyInfo readInfo(const std::string& name, int kind, Pod pod, int extent) const {
-        const std::string where = info.curvesPath + "/.prop/.geom";
-        auto words = readNumbers<uint32_t>(geom, name + ".info", H5T_NATIVE_UINT32, where, false);
-        const bool hasSmp0 = kind == 1 ? hasAttr(geom, name + ".smp0")
-                                       : hasLink(geom, name + ".smp0");
+    /// A compound property group other than `.geom` (`.arbGeomParams`, `.userProperties`)
+    /// and its path for messages; the property functions below default to `.geom`.
+    struct Loc {
+        hid_t id = -1;
+        std::string path;
+    };
+    hid_t locId(const Loc* at) const { return at ? at->id : geom.get(); }
+    std::string locPath(const Loc* at) const {
+        return at ? at->path : info.curvesPath + "/.prop/.geom";
+    }
+
+    PropertyInfo readInfo(const std::string& name, int kind, Pod pod, int extent,
+                          const Loc* at = nullptr) const {
+        const hid_t g = locId(at);
+        const std::string where = locPath(at);
+        auto words = readNumbers<uint32_t>(g, name + ".info", H5T_NATIVE_UINT32, where, false);
+        const bool hasSmp0 = kind == 1 ? hasAttr(g, name + ".smp0")
+                                       : hasLink(g, name + ".smp0");
         PropertyInfo pi;
         if (!abc::decodeInfo(words.data(), words.size(), hasSmp0, pi))
             bad("property " + where + "/" + name + " has a malformed .info");
@@ -155,13 +171,15 @@ struct CurveCacheReader::Impl {
 
     /// Reads array sample `index` of `name` (`elements` x extent values of `memType`).
     void readArray(const std::string& name, const PropertyInfo& pi, uint32_t index,
-                   size_t elements, hid_t memType, H5T_class_t cls, void* out) const {
+                   size_t elements, hid_t memType, H5T_class_t cls, void* out,
+                   const Loc* at = nullptr) const {
+        const hid_t g = locId(at);
         const std::string rel =
             index == 0 ? name + ".smp0" : name + ".smpi/" + abc::sampleName(index);
-        const std::string path = info.curvesPath + "/.prop/.geom/" + rel;
-        if (index > 0 && !hasLink(geom, name + ".smpi")) bad("missing " + name + ".smpi group");
-        if (!hasLink(geom, rel)) bad("missing sample dataset " + path);
-        Hid ds(H5Dopen2(geom, rel.c_str(), H5P_DEFAULT));
+        const std::string path = locPath(at) + "/" + rel;
+        if (index > 0 && !hasLink(g, name + ".smpi")) bad("missing " + name + ".smpi group");
+        if (!hasLink(g, rel)) bad("missing sample dataset " + path);
+        Hid ds(H5Dopen2(g, rel.c_str(), H5P_DEFAULT));
         if (!ds.valid()) badHdf5("cannot open dataset " + path);
         Hid type(H5Dget_type(ds));
         if (H5Tget_class(type) != cls || H5Tget_size(type) != abc::podBytes(pi.pod))
@@ -184,11 +202,13 @@ struct CurveCacheReader::Impl {
     }
 
     /// Element count of an array sample (dataset size / extent).
-    size_t arrayElements(const std::string& name, const PropertyInfo& pi, uint32_t index) const {
+    size_t arrayElements(const std::string& name, const PropertyInfo& pi, uint32_t index,
+                         const Loc* at = nullptr) const {
+        const hid_t g = locId(at);
         const std::string rel =
             index == 0 ? name + ".smp0" : name + ".smpi/" + abc::sampleName(index);
-        if (!hasLink(geom, rel)) bad("missing sample dataset " + info.curvesPath + "/" + rel);
-        Hid ds(H5Dopen2(geom, rel.c_str(), H5P_DEFAULT));
+        if (!hasLink(g, rel)) bad("missing sample dataset " + locPath(at) + "/" + rel);
+        Hid ds(H5Dopen2(g, rel.c_str(), H5P_DEFAULT));
         if (!ds.valid()) badHdf5("cannot open dataset " + rel);
         Hid space(H5Dget_space(ds));
         if (H5Sget_simple_extent_type(space) == H5S_NULL) return 0;
@@ -201,12 +221,13 @@ struct CurveCacheReader::Impl {
 
     template <typename T>
     std::vector<T> readScalar(const std::string& name, const PropertyInfo& pi, uint32_t index,
-                              hid_t memType) const {
-        const std::string where = info.curvesPath + "/.prop/.geom";
-        if (index == 0) return readNumbers<T>(geom, name + ".smp0", memType, where, true);
+                              hid_t memType, const Loc* at = nullptr) const {
+        const hid_t loc = locId(at);
+        const std::string where = locPath(at);
+        if (index == 0) return readNumbers<T>(loc, name + ".smp0", memType, where, true);
         const std::string g = name + ".smpi";
-        if (!hasLink(geom, g)) bad("missing " + where + "/" + g + " group");
-        Hid grp(H5Gopen2(geom, g.c_str(), H5P_DEFAULT));
+        if (!hasLink(loc, g)) bad("missing " + where + "/" + g + " group");
+        Hid grp(H5Gopen2(loc, g.c_str(), H5P_DEFAULT));
         if (!grp.valid()) badHdf5("cannot open group " + where + "/" + g);
         const std::string s = abc::sampleName(index);
         if (!hasAttr(grp, s)) bad("missing sample " + where + "/" + g + "@" + s);
@@ -279,12 +300,9 @@ struct CurveCacheReader::Impl {
             if (in.gcount() < 8) bad("too short to be an Alembic archive (" +
                                      std::to_string(in.gcount()) + " bytes)");
         }
-        if (std::memcmp(magic, "Ogawa", 5) == 0)
-            bad("an Alembic Ogawa archive; only the HDF5 back end of Alembic is supported "
-                "(convert it with abcconvert -toHDF)");
         if (H5Fis_hdf5(file.c_str()) <= 0) {
             H5Eclear2(H5E_DEFAULT);
-            bad("not an HDF5 file (no HDF5 signature), so not an Alembic-HDF5 archive");
+            bad("not an Alembic archive: neither the HDF5 signature nor the Ogawa magic");
         }
         fileId = Hid(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT));
         if (!fileId.valid()) badHdf5("HDF5 cannot open it (truncated or damaged?)");
@@ -309,6 +327,8 @@ struct CurveCacheReader::Impl {
             auto kv = parseMeta(*meta);
             info.application = kv["_ai_Application"];
             info.description = kv["_ai_Description"];
+            info.alembicVersion = kv["_ai_AlembicVersion"];
+            info.metresPerUnit = abc::parseMetresPerUnit(kv[abc::kUnitsMetaKey]);
         }
         int budget = 100000;
         if (!findCurves(top, "", 0, budget)) bad("no curves object (AbcGeom_Curve_v2) in the archive");
@@ -335,6 +355,7 @@ struct CurveCacheReader::Impl {
             velInfo = readInfo(".velocities", 2, Pod::F32, 3);
             info.hasVelocities = true;
         }
+        readExtras();
 
         info.frames = int(pInfo.numSamples);
         const uint32_t ts = pInfo.timeSampling;
@@ -383,30 +404,192 @@ struct CurveCacheReader::Impl {
         info.curveType = basis[0];
         info.wrap = basis[1];
         info.basis = basis[2];
+        abc::checkLinearCurves(file, info.curvesPath, basis[0], basis[1], basis[2]);
+    }
+
+    // hairsr's conventions beyond the core schema (docs/formats.md): `uv`, the
+    // .arbGeomParams and the .userProperties of the curves.
+    PropertyInfo uvInfo;
+    Hid arb;                      // .geom/.arbGeomParams, when present
+    std::vector<PropertyInfo> arbInfo;  // [info.attributes]
+
+    /// True when `name` in `loc` is a compound property (`.info` = [0]) with its group.
+    bool isCompound(hid_t loc, const std::string& name, const std::string& where) const {
+        if (!hasAttr(loc, name + ".info")) return false;
+        auto w = readNumbers<uint32_t>(loc, name + ".info", H5T_NATIVE_UINT32, where, false);
+        return w.size() == 1 && w[0] == 0 && hasLink(loc, name);
+    }
+
+    void readExtras() {
+        const std::string geomPath = info.curvesPath + "/.prop/.geom";
+        if (hasAttr(geom, "uv.info") && !isCompound(geom, "uv", geomPath)) {
+            uvInfo = readInfo("uv", 2, Pod::F32, 2);
+            auto meta = readString(geom, "uv.meta", geomPath);
+            info.uvScope = abc::geoScopeOf(meta ? *meta : std::string());
+        }
+        if (isCompound(geom, ".userProperties", geomPath)) {
+            Hid up(H5Gopen2(geom, ".userProperties", H5P_DEFAULT));
+            if (!up.valid()) badHdf5("cannot open " + geomPath + "/.userProperties");
+            const std::string name = abc::kUnitsUserProperty;
+            const Loc at{up.get(), geomPath + "/.userProperties"};
+            if (hasAttr(up, name + ".info") && hasAttr(up, name + ".smp0")) {
+                auto words = readNumbers<uint32_t>(up, name + ".info", H5T_NATIVE_UINT32,
+                                                   at.path, false);
+                PropertyInfo pi;
+                if (abc::decodeInfo(words.data(), words.size(), true, pi) && pi.kind == 1 &&
+                    pi.extent == 1 && (pi.pod == Pod::F64 || pi.pod == Pod::F32)) {
+                    auto v = readScalar<double>(name, pi, 0, H5T_NATIVE_DOUBLE, &at);
+                    if (v.size() == 1 && std::isfinite(v[0]) && v[0] > 0) info.metresPerUnit = v[0];
+                }
+            }
+        }
+        if (isCompound(geom, ".arbGeomParams", geomPath)) {
+            arb = Hid(H5Gopen2(geom, ".arbGeomParams", H5P_DEFAULT));
+            if (!arb.valid()) badHdf5("cannot open " + geomPath + "/.arbGeomParams");
+            const std::string where = geomPath + "/.arbGeomParams";
+            std::vector<std::string> names;
+            auto cb = [](hid_t, const char* n, const H5A_info_t*, void* data) -> herr_t {
+                const std::string a(n);
+                if (a.size() > 5 && a.compare(a.size() - 5, 5, ".info") == 0)
+                    static_cast<std::vector<std::string>*>(data)->push_back(a.substr(0, a.size() - 5));
+                return 0;
+            };
+            hsize_t idx = 0;
+            if (H5Aiterate2(arb, H5_INDEX_NAME, H5_ITER_INC, &idx, cb, &names) < 0)
+                badHdf5("cannot list the attributes of " + where);
+            if (names.size() > 10000) bad(where + " holds more than 10000 parameters");
+            for (const std::string& n : names) {
+                CurveAttributeInfo a;
+                a.name = n;
+                auto meta = readString(arb, n + ".meta", where);
+                a.scope = abc::geoScopeOf(meta ? *meta : std::string());
+                PropertyInfo pi;
+                auto words = readNumbers<uint32_t>(arb, n + ".info", H5T_NATIVE_UINT32, where, false);
+                const bool hasSmp0 = hasLink(arb, n + ".smp0");
+                if (words.size() == 1 && words[0] == 0) {
+                    a.indexed = true;  // .vals + .indices: listed, not read
+                } else if (!abc::decodeInfo(words.data(), words.size(), hasSmp0, pi) ||
+                           pi.kind != 2) {
+                    bad("parameter " + where + "/" + n + " has a malformed .info (or is not an "
+                        "array property)");
+                } else {
+                    a.pod = podName(pi.pod);
+                    a.extent = pi.extent;
+                }
+                info.attributes.push_back(std::move(a));
+                arbInfo.push_back(pi);
+            }
+        }
+    }
+
+    CurveAttribute attribute(const std::string& name) const {
+        for (size_t i = 0; i < info.attributes.size(); ++i) {
+            const CurveAttributeInfo& a = info.attributes[i];
+            if (a.name != name) continue;
+            const std::string path = info.curvesPath + "/.prop/.geom/.arbGeomParams/" + name;
+            if (a.indexed) bad("attribute " + path + " is indexed (.vals + .indices): not read");
+            const PropertyInfo& pi = arbInfo[i];
+            if (pi.pod != Pod::I32 && pi.pod != Pod::F32)
+                bad("attribute " + path + " holds " + podName(pi.pod) +
+                    "; hairsr reads int32 and float32 attributes");
+            if (pi.extent > 4)
+                bad("attribute " + path + " has extent " + std::to_string(pi.extent) +
+                    " (at most 4)");
+            if (pi.numSamples == 0 || !hasLink(arb, name + ".smp0"))
+                bad("attribute " + path + " has no samples");
+            const Loc at{arb.get(), info.curvesPath + "/.prop/.geom/.arbGeomParams"};
+            const size_t n = arrayElements(name, pi, 0, &at);
+            const size_t expected = a.scope == "uni"   ? info.nVertices.size()
+                                    : a.scope == "con" ? 1
+                                    : (a.scope == "vtx" || a.scope == "var") ? points
+                                                                             : size_t(-1);
+            if (n != expected)
+                bad("attribute " + path + " (scope " + a.scope + ") holds " +
+                    std::to_string(n) + " elements for " +
+                    std::to_string(info.nVertices.size()) + " curves and " +
+                    std::to_string(points) + " points");
+            CurveAttribute out;
+            out.name = name;
+            out.scope = a.scope;
+            out.extent = pi.extent;
+            out.isInt = pi.pod == Pod::I32;
+            if (out.isInt) {
+                out.ints.resize(n * size_t(pi.extent));
+                readArray(name, pi, 0, n, H5T_NATIVE_INT32, H5T_INTEGER, out.ints.data(), &at);
+            } else {
+                out.floats.resize(n * size_t(pi.extent));
+                readArray(name, pi, 0, n, H5T_NATIVE_FLOAT, H5T_FLOAT, out.floats.data(), &at);
+            }
+            return out;
+        }
+        throw ValueError(file + ": curves " + info.curvesPath + " have no attribute '" + name +
+                         "' in .arbGeomParams");
+    }
+
+    std::vector<Vec2f> rootUVs() const {
+        if (info.uvScope.empty()) return {};
+        const size_t n = arrayElements("uv", uvInfo, 0);
+        std::vector<Vec2f> v(n);
+        readArray("uv", uvInfo, 0, n, H5T_NATIVE_FLOAT, H5T_FLOAT, v.data());
+        return abc::rootUVsFromScope(info, info.uvScope, v);
     }
 };
 
-CurveCacheReader::CurveCacheReader(const std::filesystem::path& path)
-    : mImpl(std::make_unique<Impl>()) {
+namespace {
+/// True when `path` is a regular file that starts with the Ogawa magic.
+bool startsWithOgawa(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) return false;
+    std::ifstream in(path, std::ios::binary);
+    char magic[5] = {};
+    in.read(magic, sizeof magic);
+    return abc::ogawa::hasOgawaMagic(magic, size_t(in.gcount()));
+}
+}  // namespace
+
+CurveCacheReader::CurveCacheReader() = default;
+
+CurveCacheReader::CurveCacheReader(const std::filesystem::path& path) {
+    std::error_code ec;
+    if (std::filesystem::exists(path, ec) && !std::filesystem::is_directory(path, ec) &&
+        !std::filesystem::is_regular_file(path, ec))
+        throw IoError(path.string() + ": cannot open: not a regular file");
+    if (startsWithOgawa(path)) {
+        mOgawa = std::make_unique<OgawaCurves>(std::make_shared<const abc::ogawa::Reader>(path));
+        return;
+    }
+    mImpl = std::make_unique<Impl>();
     QuietHdf5 quiet;
     mImpl->file = path.string();
     mImpl->open(path);
 }
 
+std::unique_ptr<CurveCacheReader> CurveCacheReader::fromOgawaBytes(const std::string& name,
+                                                                   std::vector<uint8_t> bytes) {
+    std::unique_ptr<CurveCacheReader> r(new CurveCacheReader());
+    r->mOgawa = std::make_unique<OgawaCurves>(
+        std::make_shared<const abc::ogawa::Reader>(name, std::move(bytes)));
+    return r;
+}
+
 CurveCacheReader::~CurveCacheReader() {
     if (!mImpl) return;
     QuietHdf5 quiet;
+    mImpl->arb.reset();
     mImpl->geom.reset();
     mImpl->fileId.reset();
 }
 
-const CurveCacheInfo& CurveCacheReader::info() const { return mImpl->info; }
+const CurveCacheInfo& CurveCacheReader::info() const {
+    return mOgawa ? mOgawa->info() : mImpl->info;
+}
 
 double CurveCacheReader::sampleTime(int sample) const {
-    return mImpl->info.startTime + double(sample) / mImpl->info.fps;
+    return info().startTime + double(sample) / info().fps;
 }
 
 void CurveCacheReader::readPositions(int sample, std::vector<Vec3f>& out) const {
+    if (mOgawa) return mOgawa->readPositions(sample, out);
     QuietHdf5 quiet;
     const Impl& m = *mImpl;
     m.checkSample(sample);
@@ -416,6 +599,7 @@ void CurveCacheReader::readPositions(int sample, std::vector<Vec3f>& out) const 
 }
 
 void CurveCacheReader::readVelocities(int sample, std::vector<Vec3f>& out) const {
+    if (mOgawa) return mOgawa->readVelocities(sample, out);
     QuietHdf5 quiet;
     const Impl& m = *mImpl;
     m.checkSample(sample);
@@ -426,6 +610,7 @@ void CurveCacheReader::readVelocities(int sample, std::vector<Vec3f>& out) const
 }
 
 std::vector<float> CurveCacheReader::widths() const {
+    if (mOgawa) return mOgawa->widths();
     QuietHdf5 quiet;
     const Impl& m = *mImpl;
     if (!m.info.hasWidths) return {};
@@ -436,6 +621,7 @@ std::vector<float> CurveCacheReader::widths() const {
 }
 
 Box3d CurveCacheReader::bounds(int sample) const {
+    if (mOgawa) return mOgawa->bounds(sample);
     QuietHdf5 quiet;
     const Impl& m = *mImpl;
     m.checkSample(sample);
@@ -448,29 +634,34 @@ Box3d CurveCacheReader::bounds(int sample) const {
     return b;
 }
 
+std::vector<Vec2f> CurveCacheReader::rootUVs() const {
+    if (mOgawa) return mOgawa->rootUVs();
+    QuietHdf5 quiet;
+    return mImpl->rootUVs();
+}
+
+CurveAttribute CurveCacheReader::attribute(const std::string& name) const {
+    if (mOgawa) return mOgawa->attribute(name);
+    QuietHdf5 quiet;
+    return mImpl->attribute(name);
+}
+
+namespace {
+std::vector<int32_t> uniformInts(const CurveCacheReader& r, const char* name) {
+    const CurveAttributeInfo* a = r.info().attribute(name);
+    if (!a || a->indexed || a->scope != "uni" || a->pod != "int32" || a->extent != 1) return {};
+    return r.attribute(name).ints;
+}
+}  // namespace
+
+std::vector<int32_t> CurveCacheReader::strandIds() const { return uniformInts(*this, abc::kStrandIdName); }
+std::vector<int32_t> CurveCacheReader::guideIds() const { return uniformInts(*this, abc::kGuideIdName); }
+
 StrandSet CurveCacheReader::frame(int sample) const {
-    const Impl& m = *mImpl;
-    StrandSet s;
-    s.offsets.resize(m.info.nVertices.size() + 1);
-    s.offsets[0] = 0;
-    for (size_t c = 0; c < m.info.nVertices.size(); ++c)
-        s.offsets[c + 1] = s.offsets[c] + uint32_t(m.info.nVertices[c]);
-    readPositions(sample, s.positions);
-    std::vector<float> w = widths();
-    if (w.size() == m.points) {
-        s.widths = std::move(w);
-    } else if (w.size() == 1) {
-        s.widths.assign(m.points, w[0]);
-    } else if (w.size() == m.info.nVertices.size() && !w.empty()) {
-        s.widths.resize(m.points);
-        for (size_t c = 0; c < w.size(); ++c)
-            std::fill(s.widths.begin() + s.offsets[c], s.widths.begin() + s.offsets[c + 1], w[c]);
-    } else if (!w.empty()) {
-        m.bad("width holds " + std::to_string(w.size()) + " values for " +
-              std::to_string(m.points) + " points and " +
-              std::to_string(m.info.nVertices.size()) + " curves");
-    }
-    return s;
+    std::vector<Vec3f> p;
+    readPositions(sample, p);
+    return abc::assembleFrame(mOgawa ? mOgawa->fileName() : mImpl->file, info(), std::move(p),
+                              widths(), rootUVs(), guideIds());
 }
 
 }  // namespace hairsr

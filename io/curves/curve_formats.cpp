@@ -68,17 +68,17 @@ CurveFormat detectCurveFormat(const std::filesystem::path& path) {
     if (!std::filesystem::exists(path, ec)) throw IoError(path.string() + ": no such file");
     if (std::filesystem::is_directory(path, ec))
         throw IoError(path.string() + ": is a directory, not a file");
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw IoError(path.string() + ": not a regular file (a device, socket or pipe)");
     std::ifstream in(path, std::ios::binary);
     if (!in) throw IoError(path.string() + ": cannot be opened for reading");
     char magic[8] = {};
     in.read(magic, sizeof magic);
     const std::streamsize got = in.gcount();
     if (got >= 4 && std::memcmp(magic, "HAIR", 4) == 0) return CurveFormat::CyHair;
+    // Alembic archives of either back end, whatever the extension says.
     if (got >= 8 && std::memcmp(magic, kHdf5Signature, 8) == 0) return CurveFormat::AlembicCache;
-    if (got >= 5 && std::memcmp(magic, "Ogawa", 5) == 0)
-        throw FormatError(path.string() +
-                          ": an Ogawa-layout Alembic file; hairsr reads the HDF5 layout only "
-                          "(re-export it with HDF5 or convert it)");
+    if (got >= 5 && std::memcmp(magic, "Ogawa", 5) == 0) return CurveFormat::AlembicCache;
     const CurveFormat byExt = formatFromExtension(path);
     // TressFX has no magic, but its version field (float 4.0) is a strong hint when the
     // extension says nothing (a USC strand count of 0x40800000 would need 4 GB).
@@ -110,7 +110,8 @@ StrandSet readCurves(const std::filesystem::path& path, CurveFormat format, doub
             info.fileStrands = strands.strandCount();
             break;
         case CurveFormat::AlembicCache:
-            // A curve cache as a groom: its first frame.
+            // A curve cache (HDF5 or Ogawa) as a groom: its first frame, with the root UVs
+            // and guide ids it carries.
             strands = CurveCacheReader(path).frame(0);
             info.fileStrands = strands.strandCount();
             break;

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Reading and writing strand curves in the formats grooms come in (layouts:
 // docs/hair-formats.md): cyHair `.hair` (Cem Yuksel), USC-HairSalon `.data` (Hu et al. 2015),
-// AMD TressFX 4 `.tfx`, OBJ polylines, and (dispatch only) Alembic-HDF5 caches.
+// AMD TressFX 4 `.tfx`, OBJ polylines, and (dispatch only) Alembic caches, HDF5 or Ogawa.
 //
 // Every reader checks every count against the file size before it allocates, so a corrupt or
 // hostile file gives a FormatError naming the file and the byte offset (or the strand), never
@@ -24,7 +24,7 @@ enum class CurveFormat {
     UscData,       ///< `.data`, no magic
     TressFx,       ///< `.tfx`, version 4.0
     ObjPolylines,  ///< `.obj`, `l` records
-    AlembicCache   ///< `.abc`, HDF5 layout (read by io/alembic)
+    AlembicCache   ///< `.abc`, HDF5 or Ogawa back end (read by io/alembic)
 };
 
 /// "auto", "hair", "data", "tfx", "obj", "abc" (also "cyhair", "usc", "tressfx", "alembic";
@@ -33,10 +33,10 @@ CurveFormat parseCurveFormat(const std::string& name);
 /// The short name parseCurveFormat() accepts ("hair", "data", ...; "auto" for Auto).
 std::string curveFormatName(CurveFormat f);
 
-/// By magic where there is one (cyHair "HAIR", the HDF5 signature), else by extension (`.hair`,
-/// `.data`, `.tfx`, `.obj`, `.abc`, case-insensitive), else TressFX when the file starts with
-/// its version float 4.0. Throws IoError when the file cannot be
-/// opened, FormatError for an Ogawa Alembic file or when neither magic nor extension tells.
+/// By magic where there is one (cyHair "HAIR"; the HDF5 signature and "Ogawa" for Alembic),
+/// else by extension (`.hair`, `.data`, `.tfx`, `.obj`, `.abc`, case-insensitive), else
+/// TressFX when the file starts with its version float 4.0. Throws IoError when the file
+/// cannot be opened, FormatError when neither magic nor extension tells.
 CurveFormat detectCurveFormat(const std::filesystem::path& path);
 
 /// What a reader saw beyond the strands it returns.
@@ -57,7 +57,8 @@ struct CurveReadInfo {
 /// - TressFX 4: vertices per strand from the header; float4 positions (w == 0 -> info->pinned);
 ///   per-strand thickness -> widths; strand UVs -> rootUVs; per-vertex UVs and colours skipped.
 /// - OBJ: readPolylines() (no widths).
-/// - Alembic: not wired here yet (FormatError).
+/// - Alembic (HDF5 or Ogawa): the first frame of the first curves object (CurveCacheReader::
+///   frame): widths, root UVs from `uv`, guide ids from `guide_id`.
 /// Throws IoError (cannot open), FormatError (structure: file + byte offset), ValueError
 /// (not finite: file, strand, point; bad unitScale).
 StrandSet readCurves(const std::filesystem::path& path, CurveFormat format = CurveFormat::Auto,

@@ -20,6 +20,15 @@ using test::walkHdf5;
 
 const std::set<std::string> kIgnoreMeta = {"/ABC@.prop.meta"};
 
+/// The listing without hairsr's additions to Alembic's curves (the `.userProperties` compound
+/// with the scene units, docs/formats.md): what is left must be Alembic's layout exactly.
+std::vector<std::string> withoutHairsrExtras(std::vector<std::string> lines) {
+    std::vector<std::string> out;
+    for (auto& l : lines)
+        if (l.find(".userProperties") == std::string::npos) out.push_back(std::move(l));
+    return out;
+}
+
 /// Writes the reference cache's data (3 curves of 4, 5, 6 points, widths, constant
 /// velocities) for `frames` frames: P at frame j is the reference frame 0 with z = 0.1 (j+1).
 void writeRefData(const std::filesystem::path& out, int frames) {
@@ -53,7 +62,9 @@ void expectSameListing(const std::vector<std::string>& ours, const std::vector<s
 TEST(AlembicLayout, ThreeFramesMatchTheAlembicReference) {
     ScratchDir dir;
     writeRefData(dir / "ours.abc", 3);
-    auto ours = walkHdf5((dir / "ours.abc").string(), kIgnoreMeta);
+    auto all = walkHdf5((dir / "ours.abc").string(), kIgnoreMeta);
+    auto ours = withoutHairsrExtras(all);
+    EXPECT_GT(all.size(), ours.size());  // the extras are there, and only they are left out
     auto ref = walkHdf5(fixture("ref_curves_hdf5.abc").string(), kIgnoreMeta);
     ASSERT_GT(ref.size(), 50u);
     expectSameListing(ours, ref);
@@ -74,7 +85,7 @@ TEST(AlembicLayout, ThreeFramesMatchTheAlembicReference) {
 TEST(AlembicLayout, TwelveFramesMatchTheAlembicReference) {
     ScratchDir dir;
     writeRefData(dir / "ours12.abc", 12);
-    expectSameListing(walkHdf5((dir / "ours12.abc").string(), kIgnoreMeta),
+    expectSameListing(withoutHairsrExtras(walkHdf5((dir / "ours12.abc").string(), kIgnoreMeta)),
                       walkHdf5(fixture("ref_curves_hdf5_12f.abc").string(), kIgnoreMeta));
 }
 
@@ -85,9 +96,10 @@ TEST(AlembicLayout, ArchiveMetadataIsSortedAndComplete) {
     for (auto& l : walkHdf5((dir / "ours.abc").string()))
         if (l.rfind("A /ABC@.prop.meta", 0) == 0) meta = l;
     ASSERT_FALSE(meta.empty());
-    const char* keys[] = {"'_ai_AlembicVersion=hairsr ", ";_ai_Application=RefCurvesWriter;",
-                          ";_ai_DCC_FPS=24.000000;", ";_ai_DateWritten=",
-                          ";_ai_Description=reference curves for layout study'"};
+    const char* keys[] = {"'_ai_AlembicVersion=Alembic 1.8.12 (built ",
+                          ";_ai_Application=RefCurvesWriter;", ";_ai_DCC_FPS=24.000000;",
+                          ";_ai_DateWritten=", ";_ai_Description=reference curves for layout study;",
+                          ";hairsr_metres_per_unit=1;", ";hairsr_version="};
     size_t pos = 0;
     for (const char* k : keys) {
         size_t at = meta.find(k, pos);

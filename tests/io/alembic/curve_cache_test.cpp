@@ -22,58 +22,7 @@ namespace {
 using test::fixture;
 using test::ScratchDir;
 
-std::string num(double v) {
-    std::ostringstream o;
-    o << std::setprecision(9) << v;
-    return o.str();
-}
-std::string point(const Vec3f& p) {
-    return "((" + num(p.x) + " " + num(p.y) + " " + num(p.z) + "))";
-}
-int scopeCode(const std::string& s) {
-    const char* k[] = {"con", "uni", "var", "vtx", "fvr"};
-    for (int i = 0; i < 5; ++i)
-        if (s == k[i]) return i;
-    return -1;
-}
-
-/// Prints what the reader sees in the format of ref_curves_hdf5.read.txt.
-std::vector<std::string> dump(const CurveCacheReader& r) {
-    const CurveCacheInfo& in = r.info();
-    std::vector<std::string> out;
-    out.push_back("core=HDF5 app='" + in.application +
-                  "' numTimeSamplings=" + std::to_string(in.timeSamplings + 1));
-    out.push_back(" ts1 tpc=" + num(1.0 / in.fps) + " start=" + num(in.startTime) +
-                  " maxSamples=" + std::to_string(in.maxSamples.at(1)));
-    out.push_back(" archiveRange=" + num(in.startTime) + ".." +
-                  num(in.startTime + (in.frames - 1) / in.fps));
-    out.push_back("curves " + in.curvesPath + " numSamples=" + std::to_string(in.frames));
-    for (int j = 0; j < in.frames; ++j) {
-        std::string nv;
-        for (size_t c = 0; c < in.nVertices.size(); ++c)
-            nv += (c ? "," : "") + std::to_string(in.nVertices[c]);
-        Box3d b = r.bounds(j);
-        out.push_back(" sample " + std::to_string(j) + " t=" + num(r.sampleTime(j)) +
-                      " type=" + std::to_string(in.curveType) + " wrap=" + std::to_string(in.wrap) +
-                      " basis=" + std::to_string(in.basis) +
-                      " nCurves=" + std::to_string(in.nVertices.size()) + " nVerts=[" + nv +
-                      "] bounds=(" + num(b.min.x) + " " + num(b.min.y) + " " + num(b.min.z) +
-                      ")..(" + num(b.max.x) + " " + num(b.max.y) + " " + num(b.max.z) + ")");
-        std::vector<Vec3f> p, v;
-        r.readPositions(j, p);
-        std::string line = "  P(" + std::to_string(p.size()) + "):";
-        for (auto& q : p) line += " " + point(q);
-        out.push_back(line);
-        auto w = r.widths();
-        line = "  width(" + std::to_string(w.size()) + ",scope=" +
-               std::to_string(scopeCode(in.widthScope)) + "):";
-        for (float x : w) line += " " + num(x);
-        out.push_back(line);
-        r.readVelocities(j, v);
-        out.push_back("  vel(" + std::to_string(v.size()) + "): first=" + point(v.at(0)));
-    }
-    return out;
-}
+using test::dump;
 
 TEST(CurveCacheReader, ReadsTheAlembicReferenceExactlyAsAlembicDoes) {
     CurveCacheReader r(fixture("ref_curves_hdf5.abc"));
@@ -359,7 +308,6 @@ void expectFormatError(const std::filesystem::path& f, const std::string& fragme
 
 TEST(CurveCacheReader, MalformedFilesGiveFormatError) {
     ScratchDir dir;
-    expectFormatError(fixture("ref_curves_ogawa.abc"), "only the HDF5 back end");
     std::ifstream in(fixture("ref_curves_hdf5.abc"), std::ios::binary);
     std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     for (size_t cut : {size_t(4), size_t(100), size_t(800), bytes.size() / 2, bytes.size() - 1}) {
@@ -371,9 +319,9 @@ TEST(CurveCacheReader, MalformedFilesGiveFormatError) {
     std::string garbage(5000, '\0');
     for (auto& c : garbage) c = char(rng());
     std::ofstream(dir / "garbage.abc", std::ios::binary) << garbage;
-    expectFormatError(dir / "garbage.abc", "not an HDF5 file");
+    expectFormatError(dir / "garbage.abc", "neither the HDF5 signature nor the Ogawa magic");
     std::ofstream(dir / "text.abc") << "this is not an archive at all\n";
-    expectFormatError(dir / "text.abc", "not an HDF5 file");
+    expectFormatError(dir / "text.abc", "neither the HDF5 signature nor the Ogawa magic");
     std::ofstream(dir / "empty.abc").close();
     expectFormatError(dir / "empty.abc", "too short");
     // HDF5 header followed by garbage

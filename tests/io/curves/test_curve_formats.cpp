@@ -312,8 +312,11 @@ TEST_F(CurveFormats, FormatNamesAndDetection) {
     EXPECT_EQ(detectCurveFormat(path("c.data")), CurveFormat::AlembicCache);
     // An HDF5 signature with nothing behind it: read as a cache, refused as a damaged one.
     expectError<FormatError>([&] { readCurves(path("c.data")); }, {"c.data"});
-    writeBytes(path("o.abc"), {'O', 'g', 'a', 'w', 'a', 0, 0, 0});
-    expectError<FormatError>([&] { detectCurveFormat(path("o.abc")); }, {"Ogawa"});
+    // The Ogawa magic is an Alembic cache whatever the extension; a bare header is refused by
+    // the Ogawa reader as incomplete (not frozen).
+    writeBytes(path("o.data"), {'O', 'g', 'a', 'w', 'a', 0, 0, 0});
+    EXPECT_EQ(detectCurveFormat(path("o.data")), CurveFormat::AlembicCache);
+    expectError<FormatError>([&] { readCurves(path("o.data")); }, {"o.data", "Ogawa"});
     writeBytes(path("x.TFX"), {0, 0, char(0x80), 0x40});
     EXPECT_EQ(detectCurveFormat(path("x.TFX")), CurveFormat::TressFx);
     writeCurves(path("t.tfx"), test::randomStrands(rng, 2, 4, 4, false));
