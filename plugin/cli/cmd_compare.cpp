@@ -37,9 +37,43 @@ std::vector<double> lengthsOfFirstFrame(const std::string& path) {
     return len;
 }
 
+/// Empty when the two caches have the same curves and frame count; otherwise what differs,
+/// e.g. "topology: 100 curves each, but point counts differ at curve 3 (32 vs 16)".
+std::string structureDifference(const CurveCacheInfo& a, const CurveCacheInfo& b) {
+    if (a.nVertices.size() != b.nVertices.size())
+        return "topology: " + std::to_string(a.nVertices.size()) + " vs " +
+               std::to_string(b.nVertices.size()) + " curves (" + std::to_string(a.pointCount()) +
+               " vs " + std::to_string(b.pointCount()) + " points)";
+    size_t firstDiff = a.nVertices.size(), diffs = 0;
+    for (size_t c = 0; c < a.nVertices.size(); ++c)
+        if (a.nVertices[c] != b.nVertices[c]) {
+            if (diffs++ == 0) firstDiff = c;
+        }
+    if (diffs > 0) {
+        std::string out = "topology: " + std::to_string(a.nVertices.size()) +
+                          " curves each, but point counts differ at curve " +
+                          std::to_string(firstDiff) + " (" +
+                          std::to_string(a.nVertices[firstDiff]) + " vs " +
+                          std::to_string(b.nVertices[firstDiff]) + ")";
+        if (diffs > 1) out += " and at " + std::to_string(diffs - 1) + " more curves";
+        return out + "; points " + std::to_string(a.pointCount()) + " vs " +
+               std::to_string(b.pointCount());
+    }
+    if (a.frames != b.frames)
+        return "frames: " + std::to_string(a.frames) + " vs " + std::to_string(b.frames) +
+               " (same " + std::to_string(a.nVertices.size()) + " curves)";
+    return "";
+}
+
 int runCompare(const std::string& cache, const std::string& reference, bool asJson,
                const GlobalOptions& g) {
     CliProgress progress(parseProgressMode(g.progress), g.quiet);
+    {
+        CurveCacheReader a(cache), b(reference);
+        const std::string diff = structureDifference(a.info(), b.info());
+        if (!diff.empty())
+            throw ValueError(cache + " against " + reference + ": the caches differ in " + diff);
+    }
     const std::vector<double> L0 = lengthsOfFirstFrame(reference);
     const CacheMetrics m = compareCaches(cache, reference, L0, nullptr, nullptr, {}, &progress);
     if (asJson) {

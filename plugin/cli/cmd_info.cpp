@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `hairsr info FILE`: what is in a strand file, a curve cache, a mesh or a scene.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -71,14 +72,27 @@ bool hasMagic(const fs::path& p, const char* magic, size_t n) {
 json cacheInfo(const fs::path& path) {
     CurveCacheReader reader(path);
     const CurveCacheInfo& ci = reader.info();
+    json attrs = json::array();
+    for (const auto& a : ci.attributes)
+        attrs.push_back({{"name", a.name},
+                         {"scope", a.scope},
+                         {"pod", a.pod},
+                         {"extent", a.extent},
+                         {"indexed", a.indexed}});
     json j{{"kind", "cache"},
            {"file", path.string()},
+           {"format", cacheFormatName(ci.format)},
+           {"alembic_version", ci.alembicVersion},
            {"curves", ci.curvesPath},
            {"frames", ci.frames},
            {"fps", ci.fps},
            {"first_frame", ci.firstFrame},
            {"start_time", ci.startTime},
            {"application", ci.application},
+           {"metres_per_unit", ci.metresPerUnit > 0 ? json(ci.metresPerUnit) : json(nullptr)},
+           {"width_scope", ci.widthScope},
+           {"uv_scope", ci.uvScope},
+           {"attributes", attrs},
            {"has_velocities", ci.hasVelocities}};
     if (ci.frames > 0) {
         StrandSet f = reader.frame(0);
@@ -86,8 +100,29 @@ json cacheInfo(const fs::path& path) {
         Box3d all;
         for (int i = 0; i < ci.frames; ++i) all.extend(reader.bounds(i));
         j["bounds_all_frames"] = boxJson(all);
+        const auto ids = reader.strandIds();
+        const auto guides = reader.guideIds();
+        j["strand_ids"] = ids.empty() ? json(nullptr)
+                                      : json{{"min", *std::min_element(ids.begin(), ids.end())},
+                                             {"max", *std::max_element(ids.begin(), ids.end())}};
+        size_t guided = 0;
+        for (int32_t gid : guides) guided += gid >= 0;
+        j["guide_ids"] = guides.empty() ? json(nullptr) : json{{"curves_with_a_guide", guided}};
     }
     return j;
+}
+
+std::string unitsText(const json& v) {
+    if (v.is_null()) return "not recorded";
+    const double m = v.get<double>();
+    const char* name = m == 1 ? " (metres)" : m == 0.01 ? " (centimetres)" : m == 0.001 ? " (millimetres)" : "";
+    char buf[96];
+    std::snprintf(buf, sizeof buf, "%.9g metres per unit%s", m, name);
+    return buf;
+}
+
+bool isAlembicByMagic(const fs::path& p) {
+    return hasMagic(p, "\x89HDF\r\n\x1a\n", 8) || hasMagic(p, "Ogawa", 5);
 }
 
 int runInfo(const std::string& file, bool asJson, const std::string& format, double unitScale) {
@@ -106,7 +141,10 @@ int runInfo(const std::string& file, bool asJson, const std::string& format, dou
              {"fps", s.fps},
              {"metres_per_unit", s.metresPerUnit},
              {"missing_files", missingSceneFiles(s)}};
-    } else if (format == "auto" && (ext == ".abc" || hasMagic(path, "\x89HDF\r\n\x1a\n", 8))) {
+    } else if ((format == "auto" && (ext == ".abc" || isAlembicByMagic(path))) ||
+               (format != "auto" && parseCurveFormat(format) == CurveFormat::AlembicCache)) {
+        if (unitScale != 1.0)
+            throw ValueError("--unit-scale applies to strand files; a cache records its own units");
         j = cacheInfo(path);
     } else {
         CurveFormat f = format == "auto" ? CurveFormat::Auto : parseCurveFormat(format);
@@ -147,10 +185,32 @@ int runInfo(const std::string& file, bool asJson, const std::string& format, dou
     const std::string kind = j["kind"];
     std::printf("file: %s\n", file.c_str());
     if (kind == "cache") {
-        std::printf("kind: Alembic (HDF5) curve cache, object %s\n", j["curves"].get<std::string>().c_str());
+        const std::string back = j["format"] == "ogawa" ? "Ogawa" : "HDF5";
+        std::printf("kind: Alembic (%s) curve cache, object %s\n", back.c_str(),
+                    j["curves"].get<std::string>().c_str());
+        if (!j["alembic_version"].get<std::string>().empty())
+            std::printf("written by: %s (%s)\n", j["application"].get<std::string>().c_str(),
+                        j["alembic_version"].get<std::string>().c_str());
         std::printf("frames: %d at %g fps, first frame %d\n", j["frames"].get<int>(), j["fps"].get<double>(),
                     j["first_frame"].get<int>());
+        std::printf("units: %s\n", unitsText(j["metres_per_unit"]).c_str());
         if (j.contains("frame0")) printStrands(j["frame0"]);
+        const std::string ws = j["width_scope"], uvs = j["uv_scope"];
+        if (!ws.empty()) std::printf("width scope: %s\n", ws.c_str());
+        std::printf("uv: %s\n", uvs.empty() ? "none" : uvs == "uni" ? "one per curve (uni)" : ("scope " + uvs).c_str());
+        if (j.contains("strand_ids") && !j["strand_ids"].is_null())
+            std::printf("strand ids: %d..%d\n", j["strand_ids"]["min"].get<int>(), j["strand_ids"]["max"].get<int>());
+        if (j.contains("guide_ids") && !j["guide_ids"].is_null())
+            std::printf("guide ids: %zu curves have a guide\n",
+                        j["guide_ids"]["curves_with_a_guide"].get<size_t>());
+        std::string attrs;
+        for (const auto& a : j["attributes"]) {
+            attrs += (attrs.empty() ? "" : ", ") + a["name"].get<std::string>() + " (" +
+                     a["scope"].get<std::string>() + " " + a["pod"].get<std::string>();
+            if (a["extent"].get<int>() != 1) attrs += " x " + std::to_string(a["extent"].get<int>());
+            attrs += a["indexed"].get<bool>() ? ", indexed)" : ")";
+        }
+        std::printf("attributes: %s\n", attrs.empty() ? "none" : attrs.c_str());
         std::printf("velocities: %s\n", j["has_velocities"].get<bool>() ? "yes" : "no");
     } else if (kind == "curves") {
         std::printf("kind: curves (%s)\n", j["format"].get<std::string>().c_str());
@@ -178,7 +238,7 @@ void registerInfo(CLI::App& app, GlobalOptions& g) {
     auto asJson = std::make_shared<bool>(false);
     auto format = std::make_shared<std::string>("auto");
     auto scale = std::make_shared<double>(1.0);
-    cmd->add_option("FILE", *file, "strand file (.hair .data .tfx .obj), cache (.abc), mesh, or scene (.json)")->required();
+    cmd->add_option("FILE", *file, "strand file (.hair .data .tfx .obj), cache (.abc, HDF5 or Ogawa), mesh, or scene (.json)")->required();
     cmd->add_flag("--json", *asJson, "print JSON on stdout");
     cmd->add_option("--format", *format, "curve format: auto, hair, data, tfx, obj, abc")->capture_default_str();
     cmd->add_option("--unit-scale", *scale, "multiply coordinates by this")->capture_default_str();

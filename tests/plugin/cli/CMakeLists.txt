@@ -5,3 +5,7 @@ add_dependencies(test_cli hairsr hairsr-bake)
 target_compile_definitions(test_cli PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 # The bake's writer thread (in-process, no executables needed).
 hairsr_test(test_bake_job SOURCES test_bake_job.cpp LIBS hairsr_cli hairsr_io_alembic LABELS cli)
+# Cache conversion, Ogawa, info and compare as a user runs them.
+hairsr_test(test_cli_cache SOURCES test_cli_cache.cpp LIBS hairsr_io_alembic hairsr_io_curves hairsr_strand LABELS cli)
+add_dependencies(test_cli_cache hairsr)
+target_compile_definitions(test_cli_cache PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
