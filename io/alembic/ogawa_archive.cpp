@@ -30,6 +30,8 @@ constexpr uint32_t kInlineMeta = 0xff;
 constexpr uint64_t kMaxHeaderBlock = 256ull << 20;  // headers/metadata blocks: 256 MiB at most
 constexpr size_t kMaxIndexedMeta = 254;            // Alembic's limit on indexed strings
 constexpr size_t kHashBytes = 32;                  // properties hash + children hash
+constexpr size_t kMaxNameBytes = 4096;             // object names (paths are built from them)
+constexpr uint64_t kMaxPathBytes = 64ull << 20;    // the paths of one object's children
 
 const double kAcyclicTimePerCycle = DBL_MAX / 32.0;
 
@@ -205,6 +207,7 @@ std::vector<OgawaObject> OgawaArchiveReader::children(const OgawaObject& object)
     std::vector<uint8_t> headers(b.begin(), b.end() - kHashBytes);
     Cursor c(headers, mFile->name() + ": object " + object.path + " child headers");
     std::vector<OgawaObject> out;
+    uint64_t pathBytes = 0;
     while (!c.done()) {
         OgawaObject o;
         o.name = c.text(c.uint(4));
@@ -218,9 +221,18 @@ std::vector<OgawaObject> OgawaArchiveReader::children(const OgawaObject& object)
                 std::to_string(mi) + " is not in the archive's " +
                 std::to_string(mIndexedMeta.size() - 1) + " indexed strings");
         }
+        if (o.name.size() > kMaxNameBytes)
+            bad("object " + object.path + ": child " + std::to_string(out.size()) +
+                " has a name of " + std::to_string(o.name.size()) + " bytes (at most " +
+                std::to_string(kMaxNameBytes) + ")");
         if (o.name.empty() || o.name.find('/') != std::string::npos)
             bad("object " + object.path + ": child " + std::to_string(out.size()) +
                 " has an invalid name '" + o.name + "'");
+        // The children's paths repeat the parent's: bound what a deep, wide tree can cost.
+        pathBytes += object.path.size() + 1 + o.name.size();
+        if (pathBytes > kMaxPathBytes)
+            bad("object " + object.path + ": the paths of its children add up to more than " +
+                std::to_string(kMaxPathBytes >> 20) + " MiB");
         o.path = childPath(object.path, o.name);
         // child objects sit at 1..n; child 0 is the top compound, the last the headers
         if (out.size() + 2 > kids.size())
@@ -332,14 +344,14 @@ uint64_t OgawaArchiveReader::sampleData(const OgawaProperty& p, uint32_t index, 
         throw ValueError(mFile->name() + ": property " + p.path + ": sample " +
                          std::to_string(index) + " is outside [0, " +
                          std::to_string(p.numSamples) + ")");
-    const auto kids = mFile->group(p.group, "property " + p.path);
+    const std::string what = "property " + p.path;
+    const uint64_t blocks = mFile->groupSize(p.group, what);
     const uint32_t stored = p.storedIndex(index);
     const uint64_t per = p.kind == 2 ? 2 : 1;
-    if (uint64_t(p.storedSamples()) * per > kids.size())
+    if (uint64_t(p.storedSamples()) * per > blocks)
         bad("property " + p.path + ": " + std::to_string(p.storedSamples()) +
-            " stored samples expected, its group has " + std::to_string(kids.size()) +
-            " blocks");
-    const uint64_t ref = kids[size_t(stored * per + (dims ? 1 : 0))];
+            " stored samples expected, its group has " + std::to_string(blocks) + " blocks");
+    const uint64_t ref = mFile->groupChild(p.group, stored * per + (dims ? 1 : 0), what);
     if (!ogawa::isData(ref))
         bad("property " + p.path + ": sample " + std::to_string(index) + " is not a data block");
     return ref;

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <map>
 
 #include "core/base/error.h"
 #include "io/alembic/curve_cache_common.h"
@@ -18,6 +19,7 @@ using abc::Pod;
 namespace {
 constexpr int kMaxDepth = 64;           // object nesting walked when looking for curves
 constexpr size_t kMaxObjects = 100000;  // objects visited at most
+constexpr size_t kMaxPathLength = 16384; // bytes of an object path searched below
 
 const char* podText(int pod) {
     static const char* const kNames[] = {"bool",  "uint8",   "int8",    "uint16", "int16",
@@ -59,26 +61,57 @@ void CurveCacheReader::OgawaCurves::bad(const std::string& what) const {
 }
 
 void CurveCacheReader::OgawaCurves::findCurves() {
-    // Depth-first, children in file order (as the HDF5 reader does), without recursion.
-    struct Item {
-        OgawaObject object;
-        int depth;
+    // Depth-first, children in file order (as the HDF5 reader does), without recursion. The
+    // stack holds group references and indices into `nodes` (name + parent, for the path),
+    // and both are bounded by kMaxObjects: a cyclic or exploding object graph costs at most
+    // that many header reads and entries. Names are interned, so a small cyclic file cannot
+    // make them fill memory.
+    struct Node {
+        int name;
+        int parent;
     };
-    std::vector<Item> stack{{mArchive.top(), 0}};
-    size_t visited = 0;
+    std::vector<std::string> names{""};
+    std::map<std::string, int> nameIds;
+    auto intern = [&](const std::string& n) {
+        auto [it, fresh] = nameIds.emplace(n, int(names.size()));
+        if (fresh) names.push_back(n);
+        return it->second;
+    };
+    struct Item {
+        uint64_t group;
+        int node, depth;
+        bool curves;
+    };
+    std::vector<Node> nodes{{0, -1}};
+    std::vector<Item> stack{{mArchive.top().group, 0, 0, false}};
+    auto pathOf = [&](int n) {
+        std::string path;
+        for (; n > 0; n = nodes[size_t(n)].parent)
+            path = "/" + names[size_t(nodes[size_t(n)].name)] + path;
+        return path.empty() ? std::string("/") : path;
+    };
     while (!stack.empty()) {
-        Item it = std::move(stack.back());
+        const Item it = stack.back();
         stack.pop_back();
-        if (++visited > kMaxObjects)
-            bad("more than " + std::to_string(kMaxObjects) + " objects searched for curves");
-        if (it.depth > 0 && isCurvesObject(it.object.meta)) {
-            mCurves = std::move(it.object);
+        if (it.curves) {
+            mCurves.group = it.group;
+            mCurves.path = pathOf(it.node);
+            mCurves.name = names[size_t(nodes[size_t(it.node)].name)];
             mInfo.curvesPath = mCurves.path;
             return;
         }
         if (it.depth >= kMaxDepth) continue;
-        auto kids = mArchive.children(it.object);
-        for (auto k = kids.rbegin(); k != kids.rend(); ++k) stack.push_back({*k, it.depth + 1});
+        OgawaObject o;
+        o.group = it.group;
+        o.path = pathOf(it.node);
+        if (o.path.size() > kMaxPathLength) continue;  // as deep as the depth limit allows
+        const auto kids = mArchive.children(o);
+        if (nodes.size() + kids.size() > kMaxObjects)
+            bad("more than " + std::to_string(kMaxObjects) + " objects searched for curves");
+        for (auto k = kids.rbegin(); k != kids.rend(); ++k) {
+            nodes.push_back({intern(k->name), it.node});
+            stack.push_back({k->group, int(nodes.size() - 1), it.depth + 1, isCurvesObject(k->meta)});
+        }
     }
     bad("no curves object (AbcGeom_Curve_v2) in the archive");
 }

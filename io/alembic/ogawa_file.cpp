@@ -115,17 +115,32 @@ void Reader::readAt(uint64_t offset, uint64_t bytes, void* out, const std::strin
     }
 }
 
-std::vector<uint64_t> Reader::group(uint64_t ref, const std::string& what) const {
+uint64_t Reader::groupSize(uint64_t ref, const std::string& what) const {
     if (isData(ref)) bad(what + ": expected a group, found a data reference " + hex(ref));
-    if (ref == kEmptyGroup) return {};
+    if (ref == kEmptyGroup) return 0;
     uint8_t b[8];
     readAt(ref, 8, b, what + " (group at " + std::to_string(ref) + ")");
     const uint64_t n = le64(b);
-    // The children must fit between the count and the end of the file: this bounds the
-    // allocation below by the file size.
+    // The children must fit between the count and the end of the file: this bounds every
+    // allocation made from the count by the file size.
     if (n > (mSize - ref - 8) / 8)
         bad(what + ": the group at offset " + std::to_string(ref) + " claims " +
             std::to_string(n) + " children, more than the file can hold");
+    return n;
+}
+
+uint64_t Reader::groupChild(uint64_t ref, uint64_t index, const std::string& what) const {
+    const uint64_t n = groupSize(ref, what);
+    if (index >= n)
+        bad(what + ": child " + std::to_string(index) + " of a group of " + std::to_string(n));
+    uint8_t b[8];
+    readAt(ref + 8 + 8 * index, 8, b, what);
+    return le64(b);
+}
+
+std::vector<uint64_t> Reader::group(uint64_t ref, const std::string& what) const {
+    const uint64_t n = groupSize(ref, what);
+    if (n == 0) return {};
     std::vector<uint8_t> raw(size_t(n) * 8);
     readAt(ref + 8, n * 8, raw.data(), what);
     std::vector<uint64_t> out(static_cast<size_t>(n));

@@ -55,6 +55,11 @@ public:
     /// group in messages. Throws FormatError for a data reference or a group that does not
     /// fit in the file.
     std::vector<uint64_t> group(uint64_t ref, const std::string& what) const;
+    /// Child `index` of the group `ref` (reads one reference, not the whole group); the count
+    /// is checked against the file and `index` against the count.
+    uint64_t groupChild(uint64_t ref, uint64_t index, const std::string& what) const;
+    /// Children of the group `ref` (its count, checked against the file).
+    uint64_t groupSize(uint64_t ref, const std::string& what) const;
     /// Byte count of the data block `ref` (0 for the empty data); checked to fit the file.
     uint64_t dataSize(uint64_t ref, const std::string& what) const;
     /// Copies `bytes` bytes starting `offset` bytes into the data block `ref`.

@@ -148,6 +148,15 @@ TEST(OgawaCorrupt, HostileStructuresAreRefusedQuickly) {
     std::string m = errorOf(dir / "cycle.abc");
     EXPECT_NE(m.find("cycle.abc"), std::string::npos) << m;
     EXPECT_NE(m.find("objects searched"), std::string::npos) << m;
+    {  // the same, with 4000-byte names: paths stop growing at the path-length limit
+        Builder b(dir / "longnames.abc");
+        const uint64_t hdr = b.headers({std::string(4000, 'x'), std::string(4000, 'y')}, "schema=Nothing");
+        const uint64_t self = b.w.size();
+        b.w.addGroup({abc::ogawa::kEmptyGroup, self, self, hdr});
+        b.finish(self);
+    }
+    m = errorOf(dir / "longnames.abc");
+    EXPECT_NE(m.find("no curves object"), std::string::npos) << m.substr(0, 200);
     {  // one child that is its parent: the depth limit ends the walk
         Builder b(dir / "deep.abc");
         const uint64_t hdr = b.headers({"a"}, "schema=Nothing");

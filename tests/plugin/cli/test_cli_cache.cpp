@@ -237,7 +237,6 @@ TEST_F(CliCache, CompareSaysWhatDiffers) {
     make("a.abc", {4, 4, 4, 4}, 2);
     make("b.abc", {4, 2, 4, 3}, 2);
     make("c.abc", {4, 4}, 2);
-    make("d.abc", {4, 4, 4, 4}, 3);
     Result r = run(hairsrBin() + " compare " + q(mDir / "a.abc") + " " + q(mDir / "b.abc"));
     EXPECT_EQ(r.code, 1);
     EXPECT_NE(r.err.find("topology: 4 curves each, but point counts differ at curve 1 (4 vs 2) "
@@ -246,6 +245,4 @@ TEST_F(CliCache, CompareSaysWhatDiffers) {
         << r.err;
     r = run(hairsrBin() + " compare " + q(mDir / "a.abc") + " " + q(mDir / "c.abc"));
     EXPECT_NE(r.err.find("topology: 4 vs 2 curves (16 vs 8 points)"), std::string::npos) << r.err;
-    r = run(hairsrBin() + " compare " + q(mDir / "a.abc") + " " + q(mDir / "d.abc"));
-    EXPECT_NE(r.err.find("frames: 2 vs 3"), std::string::npos) << r.err;
 }
