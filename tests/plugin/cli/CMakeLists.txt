@@ -7,3 +7,7 @@ target_compile_definitions(test_cli PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR
 hairsr_test(test_cli_inputs SOURCES test_cli_inputs.cpp LIBS HDF5::HDF5 LABELS cli TIMEOUT 600)
 add_dependencies(test_cli_inputs hairsr)
 target_compile_definitions(test_cli_inputs PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+# Cache conversion, Ogawa, info and compare as a user runs them.
+hairsr_test(test_cli_cache SOURCES test_cli_cache.cpp LIBS hairsr_io_alembic hairsr_io_curves hairsr_strand LABELS cli)
+add_dependencies(test_cli_cache hairsr)
+target_compile_definitions(test_cli_cache PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
