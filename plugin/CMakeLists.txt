@@ -1,3 +1,4 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# What meets the outside world: command-line tools (and later the Blender add-on, farm).
+# What meets the outside world: command-line tools, the Blender add-on (later farm submission).
 add_subdirectory(cli)
+add_subdirectory(blender)

@@ -1,0 +1,426 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+"""The hairsr Blender add-on tested in a real Blender, headless. Run by run_blender_test.sh:
+
+  blender -b --factory-startup -noaudio --python-exit-code 1 --python addon_tests.py -- \
+      --case CASE --bin BUILD/bin --zip ADDON.zip --src SOURCE_DIR --work TMPDIR
+
+Every case builds the small animated character of examples/blender/character.py, installs the
+add-on from its zip, and drives it as an artist would (panel settings, operators), with the
+real hairsr-bake. A failed check raises, which exits Blender with code 1.
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+
+import bpy
+import numpy as np
+
+ARGS = None
+ADDON = "hairsr_blender"
+
+
+def parse_args():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    p = argparse.ArgumentParser()
+    p.add_argument("--case", required=True)
+    p.add_argument("--bin", required=True)
+    p.add_argument("--zip", default="")
+    p.add_argument("--src", required=True)
+    p.add_argument("--work", required=True)
+    p.add_argument("--blend", default="")
+    p.add_argument("--reference", default="")
+    return p.parse_args(argv)
+
+
+def check(cond, what):
+    if not cond:
+        raise AssertionError(what)
+    print("ok:", what)
+
+
+def log(*a):
+    print("[hairsr test]", *a, flush=True)
+
+
+# --- set-up -----------------------------------------------------------------------------------
+
+def install_addon():
+    import addon_utils
+    if ARGS.zip:
+        bpy.ops.preferences.addon_install(filepath=ARGS.zip, overwrite=True)
+    bpy.ops.preferences.addon_enable(module=ADDON)
+    mod = sys.modules.get(ADDON)
+    check(mod is not None and ADDON in bpy.context.preferences.addons, "the add-on installs from its zip and enables")
+    check(os.path.realpath(mod.__file__).startswith(os.path.realpath(os.environ["BLENDER_USER_SCRIPTS"])),
+          "the add-on runs from the installed copy, not the source tree")
+    prefs = bpy.context.preferences.addons[ADDON].preferences
+    prefs.bake_path = os.path.join(ARGS.bin, "hairsr-bake")
+    prefs.threads = 2
+    return addon_utils
+
+
+def character(frames=12, strands=300, points=10, **kw):
+    sys.path.insert(0, os.path.join(ARGS.src, "examples", "blender"))
+    import character as ch
+    objs = ch.build_character(frames=frames, strands=strands, points=points, **kw)
+    return ch, objs
+
+
+def save(name):
+    path = os.path.join(ARGS.work, name)
+    bpy.ops.wm.save_as_mainfile(filepath=path)
+    return path
+
+
+def panel(objs, shoulder_shape="CAPSULE", head_shape="SPHERE", **kw):
+    s = bpy.context.scene.hairsr
+    s.hair_object = objs["hair"]
+    s.colliders.clear()
+    for ob, shape in ((objs["head"], head_shape), (objs["shoulders"], shoulder_shape)):
+        item = s.colliders.add()
+        item.object, item.shape = ob, shape
+    s.guide_ratio = 0.25
+    for k, v in kw.items():
+        setattr(s, k, v)
+    return s
+
+
+def tool(*args, timeout=300):
+    """Runs a hairsr tool; returns (exit code, stderr)."""
+    p = subprocess.run([os.path.join(ARGS.bin, args[0])] + list(args[1:]), stdin=subprocess.DEVNULL,
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE, timeout=timeout)
+    return p.returncode, p.stderr.decode()
+
+
+def reference_positions(cache, folder):
+    """The cache's positions through hairsr's own reader (`hairsr export-npy`), independent of
+    the add-on's readers: [frames x points x 3] float32 and the first frame."""
+    rc, err = tool("hairsr", "export-npy", cache, "-o", folder, "-q")
+    check(rc == 0, "hairsr export-npy of the baked cache: " + err.strip())
+    with open(os.path.join(folder, "meta.json")) as f:
+        meta = json.load(f)
+    return np.load(os.path.join(folder, "positions.npy")), meta
+
+
+def positions_of(ob):
+    buf = np.empty(len(ob.data.points) * 3, dtype=np.float32)
+    ob.data.position_data.foreach_get("vector", buf)
+    return buf.reshape(-1, 3)
+
+
+def world_points(ob, local):
+    m = np.array([list(r) for r in ob.matrix_world])
+    return local.astype(np.float64) @ m[:3, :3].T + m[:3, 3]
+
+
+def capsule_distance(p, a, b, r):
+    ab = b - a
+    t = np.clip(((p - a) @ ab) / max(float(ab @ ab), 1e-30), 0.0, 1.0)
+    return np.linalg.norm(p - (a + t[:, None] * ab), axis=1) - r
+
+
+def hair_pixels(path):
+    img = bpy.data.images.load(path)
+    px = np.empty(img.size[0] * img.size[1] * 4, dtype=np.float32)
+    img.pixels.foreach_get(px)
+    bpy.data.images.remove(img)
+    px = px.reshape(-1, 4)
+    return int(np.sum((px[:, 0] > 0.8) & (px[:, 1] < 0.2) & (px[:, 2] < 0.2)))
+
+
+def render_check(ch, dense, name):
+    """Renders frame 6 (Workbench, flat colours: the hair pure red) and counts red pixels,
+    then renders again with the hair hidden: the red pixels must be the hair's."""
+    scene = bpy.context.scene
+    ch.setup_render(scene, flat=True)
+    mat = dense.data.materials[0]
+    mat.diffuse_color = (1.0, 0.0, 0.0, 1.0)
+    scene.frame_set(6)
+    out = os.path.join(ARGS.work, name + ".png")
+    scene.render.filepath = out
+    t = time.time()
+    bpy.ops.render.render(write_still=True)
+    log("render %.2f s" % (time.time() - t))
+    n = hair_pixels(out)
+    total = scene.render.resolution_x * scene.render.resolution_y
+    check(n > 0.005 * total, "the rendered frame shows hair: %d of %d pixels" % (n, total))
+    dense.hide_render = True
+    out2 = os.path.join(ARGS.work, name + "_nohair.png")
+    scene.render.filepath = out2
+    bpy.ops.render.render(write_still=True)
+    dense.hide_render = False
+    check(hair_pixels(out2) == 0, "without the hair object no pixel has the hair colour")
+
+
+# --- cases --------------------------------------------------------------------------------------
+
+def bake_and_play(no_h5py):
+    """Export, scene check, bake through the operator, re-import, play back, render, reopen."""
+    install_addon()
+    from hairsr_blender import cache_io, playback
+    check(cache_io.h5py_available() == (not no_h5py), "h5py %s" % ("blocked" if no_h5py else "imports"))
+    ch, objs = character()
+    save("character.blend")
+    s = panel(objs, show_guides=True)
+
+    r = bpy.ops.hairsr.export()
+    check(r == {"FINISHED"}, "the Export operator finishes (it runs hairsr scene check): " + s.last_error)
+    folder = os.path.join(ARGS.work, "hairsr", "Hair")
+    scene_json = os.path.join(folder, "scene.json")
+    rc, err = tool("hairsr", "scene", "check", scene_json)
+    check(rc == 0, "hairsr scene check accepts the exported scene: " + err.strip())
+    with open(scene_json) as f:
+        sj = json.load(f)
+    check(sj["frames"] == {"start": 1, "end": 12, "fps": 24.0}, "frame range and fps come from the scene")
+    check(sj["metres_per_unit"] == bpy.context.scene.unit_settings.scale_length, "units come from the scene")
+    check(len(sj["head_motion"]["keys"]) == 12, "one head key per frame")
+    check([c["attach"] for c in sj["colliders"]] == ["head", "own"], "head collider follows the head, the "
+          "shoulders get their own motion")
+    check(sj["upres"]["method"] == "sr" and sj["upres"]["guide_ratio"] == 0.25, "panel settings are exported")
+
+    t = time.time()
+    r = bpy.ops.hairsr.bake()
+    log("bake operator %.2f s" % (time.time() - t))
+    check(r == {"FINISHED"}, "the Bake operator finishes: " + s.last_error)
+    cache = os.path.join(folder, "dense.abc")
+    check(os.path.isfile(cache), "the bake wrote dense.abc")
+    dense = bpy.data.objects.get("Hair hairsr")
+    guides = bpy.data.objects.get("Hair hairsr guides")
+    check(dense is not None and dense.type == "CURVES", "the dense hair is a Curves object")
+    check(guides is not None and guides.type == "CURVES", "the guides are shown beside it")
+    check(dense.parent == objs["scalp"], "the dense hair is parented to the scalp object")
+    check(dense.data.surface == objs["scalp"], "its surface is the scalp")
+    check(len(dense.data.materials) == 1 and dense.data.materials[0] is not None, "it has a hair material")
+    link = dense.hairsr_cache
+    check(link.filepath.startswith("//"), "the cache path is stored relative to the .blend: " + link.filepath)
+    reader = playback._readers[dense.name_full].reader
+    check(isinstance(reader, cache_io.NpyCache if no_h5py else cache_io.H5Cache),
+          "playback reads through %s" % type(reader).__name__)
+    if no_h5py:
+        check(link.npy_folder.startswith("//") and os.path.isfile(os.path.join(folder, "dense_npy", "meta.json")),
+              "the NumPy export sits beside the cache")
+
+    ref, meta = reference_positions(cache, os.path.join(ARGS.work, "reference_npy"))
+    check(ref.shape[0] == 12 and meta["first_frame"] == 1, "the cache holds frames 1-12")
+    widths = None if not meta["has_widths"] else np.load(os.path.join(ARGS.work, "reference_npy", "widths.npy"))
+    if widths is not None:
+        rad = np.empty(len(dense.data.points), dtype=np.float32)
+        dense.data.attributes["radius"].data.foreach_get("value", rad)
+        check(np.array_equal(rad, 0.5 * widths), "widths become the radius")
+
+    scene = bpy.context.scene
+    head_c = []
+    sh = sj["colliders"][1]
+    a0, b0 = np.array(sh["a"]), np.array(sh["b"])
+    worst_inside, closest = 0.0, 1e9
+    t = time.time()
+    for f in list(range(1, 13)) + [7, 3]:
+        scene.frame_set(f)
+        p = positions_of(dense)
+        check(np.array_equal(p, ref[f - 1]), "frame %d: Curves positions equal the cache's float32" % f)
+        # The parent inverse puts the hair on the moving head: roots sit on the scalp.
+        w = world_points(dense, p)
+        counts = np.load(os.path.join(ARGS.work, "reference_npy", "curves.npy"))
+        roots = w[np.concatenate(([0], np.cumsum(counts)[:-1]))]
+        centre = np.array(objs["head"].matrix_world.translation)
+        d = np.linalg.norm(roots - centre, axis=1)
+        head_c.append(float(np.max(np.abs(d - 0.1))))
+        # The shoulders' own motion reached hairsr: no dense point inside the moving capsule
+        # (in the cache's own axes) beyond the collision margin.
+        key = sh["motion"]["keys"][f - 1]
+        off = np.array(key["translation"])
+        dist = capsule_distance(p.astype(np.float64), a0 + off, b0 + off, sh["radius"])
+        worst_inside = max(worst_inside, float(-dist.min()))
+        closest = min(closest, float(dist.min()))
+    log("14 frame steps %.3f s" % (time.time() - t))
+    check(max(head_c) < 0.01, "dense roots stay on the moving scalp (worst %.4f m off)" % max(head_c))
+    check(closest < 0.002, "the hair reaches the shoulders (closest point %.5f m from the capsule)" % closest)
+    check(worst_inside <= 0.0005 + 1e-5, "no dense point inside the moving shoulders beyond the 0.5 mm margin "
+          "(deepest %.5f m)" % worst_inside)
+
+    render_check(ch, dense, "frame6_npy" if no_h5py else "frame6")
+
+    # Save, reopen in a new Blender with the add-on enabled, and play back there.
+    blend = save("baked.blend")
+    np.save(os.path.join(ARGS.work, "ref.npy"), ref)
+    env = dict(os.environ)
+    cmd = [bpy.app.binary_path, "-b", blend, "--factory-startup", "-noaudio", "--addons", ADDON,
+           "--python-exit-code", "1", "--python", os.path.abspath(__file__), "--", "--case",
+           "reopen_no_h5py" if no_h5py else "reopen", "--bin", ARGS.bin, "--src", ARGS.src, "--work", ARGS.work,
+           "--reference", os.path.join(ARGS.work, "ref.npy")]
+    p = subprocess.run(cmd, env=env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                       timeout=180)
+    out = p.stdout.decode()
+    print("\n".join("  reopen| " + l for l in out.splitlines() if l.startswith(("ok:", "[hairsr", "Traceback",
+                                                                                  "AssertionError", "  "))))
+    check(p.returncode == 0 and "ok: reopened" in out, "the saved .blend plays back after reopening")
+
+
+def reopen(no_h5py):
+    if no_h5py:
+        sys.modules["h5py"] = None
+    from hairsr_blender import cache_io, playback
+    ref = np.load(ARGS.reference)
+    dense = bpy.data.objects["Hair hairsr"]
+    check(dense.hairsr_cache.enabled, "the cache link was saved")
+    for f in (9, 2, 12):
+        bpy.context.scene.frame_set(f)
+        check(np.array_equal(positions_of(dense), ref[f - 1]), "reopened: frame %d equals the cache" % f)
+    reader = playback._readers[dense.name_full].reader
+    check(isinstance(reader, cache_io.NpyCache if no_h5py else cache_io.H5Cache), "reopened with the same reader")
+    print("ok: reopened")
+
+
+def cancel():
+    """Esc in the modal operator calls BakeJob.cancel(): the child is terminated mid-bake and
+    leaves no cache and no temporary file."""
+    install_addon()
+    from hairsr_blender import bake
+    ch, objs = character(frames=40, strands=400)
+    save("character.blend")
+    panel(objs, method="sim")
+    plan = bake.plan_bake(bpy.context)
+    job = bake.BakeJob(plan.steps[:1])
+    job.start()
+    t0 = time.time()
+    while not job.poll():
+        if any(e.get("event") == "progress" and e.get("stage") == "bake" for e in job.events):
+            break
+        if time.time() - t0 > 120:
+            raise AssertionError("the bake reported no progress within 120 s")
+        time.sleep(0.02)
+    check(not job.finished, "cancelled while the bake runs (%s)" % job.status)
+    frames_done = max(int(e.get("done", 0)) for e in job.events if e.get("stage") == "bake")
+    job.cancel()
+    t1 = time.time()
+    job.wait(timeout=60)
+    log("cancel took %.2f s after %d of 40 frames" % (time.time() - t1, frames_done))
+    check(job.finished and job.cancelled and not job.ok, "the job ends cancelled")
+    check("cancelled" in job.error, "the tool's message: " + job.error)
+    files = os.listdir(plan.result.folder)
+    check("dense.abc" not in files, "no cache was written")
+    check(not any(".tmp" in f for f in files), "no temporary file is left: %s" % files)
+
+
+def run_failing(op):
+    """Runs an operator that must fail. In background mode Blender turns an operator's error
+    report into RuntimeError("Error: MESSAGE"); returns MESSAGE."""
+    try:
+        r = op()
+    except RuntimeError as e:
+        msg = str(e).strip()
+        return msg[len("Error: "):] if msg.startswith("Error: ") else msg
+    raise AssertionError("the operator did not fail: %s" % r)
+
+
+def broken_scene():
+    """A scene whose collider file is missing: the bake fails with hairsr-bake's one line."""
+    install_addon()
+    ch, objs = character()
+    save("character.blend")
+    s = panel(objs, shoulder_shape="MESH")
+    check(bpy.ops.hairsr.export() == {"FINISHED"}, "export")
+    obj = os.path.join(ARGS.work, "hairsr", "Hair", "colliders", "Shoulders.obj")
+    check(os.path.isfile(obj), "the shoulders are exported as a mesh")
+    os.remove(obj)
+    report = run_failing(lambda: bpy.ops.hairsr.bake(reexport=False))
+    check(s.last_error.startswith("hairsr-bake: error: ") and "Shoulders.obj" in s.last_error,
+          "the panel shows the tool's message: " + s.last_error)
+    check(report == s.last_error, "the operator reports the same line")
+    check(not os.path.exists(os.path.join(ARGS.work, "hairsr", "Hair", "dense.abc")), "no cache")
+    check(bpy.data.objects.get("Hair hairsr") is None, "nothing was imported")
+    # Errors found before any tool runs are shown too.
+    s.hair_object = None
+    s.hair_object = objs["hair"]
+    objs["hair"].data.surface = None
+    report = run_failing(lambda: bpy.ops.hairsr.bake())
+    check("has no surface mesh" in s.last_error and report == s.last_error, "a hair without surface: " + report)
+
+
+def guides_from_blender():
+    """The hair's own animation (here: it rides on the turning head) exported as the guide
+    cache: groom role guides, guides.cache written by hairsr import-npy, baked without a guide
+    simulation, and the guides shown."""
+    install_addon()
+    ch, objs = character(frames=8, strands=120)
+    save("character.blend")
+    s = panel(objs, export_guides=True, show_guides=True, dense_count=600, method="interp-ftl")
+    check(bpy.ops.hairsr.export() == {"FINISHED"}, "export with guides: " + s.last_error)
+    folder = os.path.join(ARGS.work, "hairsr", "Hair")
+    with open(os.path.join(folder, "scene.json")) as f:
+        sj = json.load(f)
+    check(sj["guides"] == {"cache": "guides.abc"} and sj["upres"]["groom_role"] == "guides",
+          "the scene names the guide cache and holds guides")
+    rc, err = tool("hairsr", "info", os.path.join(folder, "guides.abc"))
+    check(rc == 0, "hairsr reads the guide cache: " + err.strip())
+    ref, meta = reference_positions(os.path.join(folder, "guides.abc"), os.path.join(ARGS.work, "g_npy"))
+    check(ref.shape == (8, 1200, 3), "8 frames of 120 guides x 10 points")
+    # Frame 5 in the cache equals the hair's evaluated world positions there, in hairsr axes.
+    from hairsr_blender import export, formats
+    bpy.context.scene.frame_set(5)
+    _, pts, _ = export.read_strands(objs["hair"], bpy.context.evaluated_depsgraph_get())
+    check(np.allclose(ref[4], formats.to_hairsr(pts), atol=1e-6), "guide cache frame 5 is the hair at frame 5")
+    check(bpy.ops.hairsr.bake() == {"FINISHED"}, "bake with Blender's guides: " + s.last_error)
+    dense = bpy.data.objects["Hair hairsr"]
+    check(dense.hairsr_cache.points == 600 * 10, "600 dense strands were grown")
+    check(bpy.data.objects.get("Hair hairsr guides") is not None, "the Blender guides are shown")
+
+
+def particles():
+    """Legacy particle hair exports (co_object, never ParticleHairKey.co) and passes scene check."""
+    install_addon()
+    ch, objs = character(frames=4, strands=50)
+    bpy.data.objects.remove(objs["hair"])
+    scalp = objs["scalp"]
+    mod = scalp.modifiers.new("hair", "PARTICLE_SYSTEM")
+    st = mod.particle_system.settings
+    st.type = "HAIR"
+    st.count = 80
+    st.hair_length = 0.2
+    st.hair_step = 7
+    save("character.blend")
+    s = bpy.context.scene.hairsr
+    s.hair_object = scalp
+    item = s.colliders.add()
+    item.object, item.shape = objs["head"], "SPHERE"
+    check(bpy.ops.hairsr.export() == {"FINISHED"}, "export of particle hair: " + s.last_error)
+    folder = os.path.join(ARGS.work, "hairsr", "Scalp")
+    with open(os.path.join(folder, "scene.json")) as f:
+        sj = json.load(f)
+    check(sj["upres"]["groom_role"] == "guides", "particle hair is taken as guides")
+    rc, out = tool("hairsr", "info", os.path.join(folder, "groom.hair"))
+    check(rc == 0, "hairsr reads the particle groom")
+    p = subprocess.run([os.path.join(ARGS.bin, "hairsr"), "info", os.path.join(folder, "groom.hair"), "--json"],
+                       stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    info = json.loads(p.stdout.decode())
+    check(info.get("strands") == 80, "80 particle strands: %s" % info.get("strands"))
+
+
+CASES = {
+    "bake_h5py": lambda: bake_and_play(False),
+    "bake_no_h5py": lambda: bake_and_play(True),
+    "reopen": lambda: reopen(False),
+    "reopen_no_h5py": lambda: reopen(True),
+    "cancel": cancel,
+    "broken_scene": broken_scene,
+    "guides_from_blender": guides_from_blender,
+    "particles": particles,
+}
+
+
+def main():
+    global ARGS
+    ARGS = parse_args()
+    os.makedirs(ARGS.work, exist_ok=True)
+    if ARGS.case == "bake_no_h5py":
+        sys.modules["h5py"] = None  # `import h5py` now raises ImportError, as in official builds
+    t = time.time()
+    CASES[ARGS.case]()
+    log("case %s passed in %.1f s" % (ARGS.case, time.time() - t))
+
+
+main()
