@@ -41,23 +41,34 @@ def _material(name, color):
 
 
 def groom_strands(strands, points, length, seed=3):
-    """Roots on the scalp cap (within 65 degrees of the top), strands leaving along the normal
-    and bending down, kept outside the head. Returns [strands x points x 3] head-local metres."""
+    """Roots on the scalp cap (within 65 degrees of the top, the face left free); each strand
+    leaves along the normal, hugs the head combed backwards and falls below it, kept outside
+    the head. Returns [strands x points x 3] head-local metres."""
     rng = np.random.default_rng(seed)
     out = np.empty((strands, points, 3))
-    # Fibonacci points on the cap give an even cover.
-    i = np.arange(strands) + 0.5
+    # Fibonacci points on the cap give an even cover; the face (-Y) keeps a forehead.
+    cand = int(strands * 1.5) + 8
+    i = np.arange(cand) + 0.5
     cos_max = math.cos(math.radians(65))
-    z = 1.0 - i / strands * (1.0 - cos_max)
+    z = 1.0 - i / cand * (1.0 - cos_max)
     phi = i * math.pi * (3.0 - math.sqrt(5.0))
     n = np.stack((np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z), axis=1)
+    n = n[~((n[:, 1] < -0.2) & (n[:, 2] < 0.8))][:strands]
+    if len(n) < strands:
+        raise ValueError("too few roots on the cap")
     step = length / (points - 1)
+    fall = np.array((0.0, 0.3, -1.0))  # down, combed slightly backwards (+Y)
     for s in range(strands):
         pos = n[s] * HEAD_RADIUS * 1.005
-        d = n[s] + rng.normal(0.0, 0.05, 3)
+        d = n[s]
+        jitter = rng.normal(0.0, 0.08, 3)
         for k in range(points):
             out[s, k] = pos
-            d = d / np.linalg.norm(d) + np.array((0.0, 0.0, -0.45))
+            radial = pos / np.linalg.norm(pos)
+            tangent = fall + jitter - np.dot(fall + jitter, radial) * radial
+            if np.linalg.norm(tangent) < 1e-6:
+                tangent = fall
+            d = 0.4 * d + tangent / np.linalg.norm(tangent)
             d /= np.linalg.norm(d)
             pos = pos + d * step
             r = np.linalg.norm(pos)
@@ -104,7 +115,7 @@ def add_curves(name, strands_xyz, surface, radius, collection):
     return ob
 
 
-def build_character(frames=24, strands=400, points=12, hair_length=0.26, turn_deg=35.0, nod_deg=12.0,
+def build_character(frames=24, strands=400, points=12, hair_length=0.34, turn_deg=35.0, nod_deg=12.0,
                     shrug=0.04, fps=24):
     """Builds the character in the current scene, animated over frames 1..frames. Returns a
     dict of its objects: head, scalp, hair, shoulders."""
@@ -129,9 +140,9 @@ def build_character(frames=24, strands=400, points=12, hair_length=0.26, turn_de
 
     # Shoulders: a flattened capsule-like block under the head.
     bm = _uv_sphere(1.0, 32, 12)
-    bmesh.ops.scale(bm, vec=(0.21, 0.09, 0.07), verts=bm.verts)
+    bmesh.ops.scale(bm, vec=(0.21, 0.08, 0.08), verts=bm.verts)
     shoulders = _mesh_object("Shoulders", bm, col)
-    shoulders.location = (0.0, 0.02, 1.38)
+    shoulders.location = (0.0, 0.02, 1.36)
     shoulders.data.materials.append(_material("shirt", (0.2, 0.25, 0.3, 1.0)))
 
     hair = add_curves("Hair", groom_strands(strands, points, hair_length), scalp, 0.0006, col)
@@ -143,19 +154,19 @@ def build_character(frames=24, strands=400, points=12, hair_length=0.26, turn_de
         head.rotation_euler = (math.radians(nod_deg) * math.sin(2 * math.pi * t), 0.0,
                                math.radians(turn_deg) * math.sin(2 * math.pi * t))
         head.keyframe_insert("rotation_euler", frame=f)
-        shoulders.location = (0.0, 0.02, 1.38 + shrug * math.sin(math.pi * t))
+        shoulders.location = (0.0, 0.02, 1.36 + shrug * math.sin(math.pi * t))
         shoulders.keyframe_insert("location", frame=f)
     scene.frame_set(1)
     return {"head": head, "scalp": scalp, "hair": hair, "shoulders": shoulders}
 
 
-def setup_render(scene, camera_distance=0.75, resolution=(320, 240), flat=False):
+def setup_render(scene, camera_distance=0.9, resolution=(320, 240), flat=False):
     """A camera in front of the head, Workbench on the CPU (Mesa's software EGL)."""
     cam_data = bpy.data.cameras.new("Camera")
     cam = bpy.data.objects.new("Camera", cam_data)
     scene.collection.objects.link(cam)
     cam.location = (0.35 * camera_distance, -camera_distance, 1.55)
-    direction = np.array(HEAD_CENTRE) - np.array(cam.location) + np.array((0.0, 0.0, -0.08))
+    direction = np.array(HEAD_CENTRE) - np.array(cam.location) + np.array((0.0, 0.0, -0.1))
     from mathutils import Vector
     cam.rotation_euler = Vector(direction).to_track_quat("-Z", "Y").to_euler()
     cam_data.lens = 40

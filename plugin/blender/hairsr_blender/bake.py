@@ -232,25 +232,22 @@ def _redraw(context):
                 a.tag_redraw()
 
 
-class HAIRSR_OT_bake(bpy.types.Operator):
-    """Export the scene, bake dense hair with hairsr-bake, and import it (Esc cancels)"""
-    bl_idname = "hairsr.bake"
-    bl_label = "Bake Dense Hair"
-    bl_options = {"REGISTER"}
+class BakeSession:
+    """What the Bake operator does, apart from Blender's event plumbing: export, run the job,
+    show its progress, handle Esc, import the result. `report(kind, message)` is the
+    operator's report. The modal operator feeds it events; execute() drives it in a loop."""
 
-    reexport: BoolProperty(name="Export first", default=True,
-                           description="Export the scene before baking (off: bake the folder as it is, "
-                                       "e.g. a scene.json edited by hand)")
+    def __init__(self, report):
+        self.report = report
+        self.plan = None
+        self.job = None
 
-    @classmethod
-    def poll(cls, context):
-        return running_job() is None and context.scene.hairsr.hair_object is not None
-
-    def _begin(self, context):
+    def begin(self, context, reexport=True):
+        """Exports and starts the job; returns False (after reporting) when it cannot start."""
         s = context.scene.hairsr
-        s.last_error = ""
+        s.last_error, s.bake_status = "", ""
         try:
-            self.plan = plan_bake(context, self.reexport)
+            self.plan = plan_bake(context, reexport)
         except (export.ExportError, tools.ToolError, OSError, ValueError) as e:
             s.last_error = str(e)
             self.report({"ERROR"}, str(e))
@@ -263,7 +260,27 @@ class HAIRSR_OT_bake(bpy.types.Operator):
         s.bake_running, s.bake_progress, s.bake_status = True, 0.0, "starting"
         return True
 
-    def _end(self, context):
+    def on_event(self, context, event_type, event_value=""):
+        """One event of the modal loop. Returns the operator's return set: RUNNING_MODAL or
+        PASS_THROUGH while the job runs, FINISHED or CANCELLED when it has ended."""
+        if event_type == "ESC" and event_value == "PRESS":
+            self.job.cancel()
+        elif event_type != "TIMER":
+            return {"PASS_THROUGH"}
+        done = self.job.poll()
+        s = context.scene.hairsr
+        s.bake_progress = self.job.fraction
+        s.bake_status = self.job.status
+        wm = context.window_manager
+        if hasattr(wm, "progress_update"):
+            wm.progress_update(int(1000 * self.job.fraction))
+        if getattr(context, "workspace", None) is not None:
+            context.workspace.status_text_set(None if done else "hairsr: %s   (Esc: cancel)" % self.job.status)
+        if not done:
+            return {"RUNNING_MODAL"} if event_type == "ESC" else {"PASS_THROUGH"}
+        return self.end(context)
+
+    def end(self, context):
         s = context.scene.hairsr
         job = self.job
         _active["job"] = None
@@ -271,7 +288,7 @@ class HAIRSR_OT_bake(bpy.types.Operator):
         if job.ok:
             try:
                 dense, _ = import_results(context, self.plan)
-            except (cache_io.CacheError, OSError, RuntimeError, ValueError) as e:
+            except (cache_io.CacheError, tools.ToolError, OSError, RuntimeError, ValueError) as e:
                 s.last_error = "import failed: %s" % e
                 s.bake_status = s.last_error
                 self.report({"ERROR"}, s.last_error)
@@ -289,17 +306,42 @@ class HAIRSR_OT_bake(bpy.types.Operator):
         self.report({"ERROR"}, job.error)
         return {"CANCELLED"}
 
+    def abort(self):
+        """Blender closes the operator (file load, quit): stop the child as well."""
+        if self.job is not None and not self.job.finished:
+            self.job.cancel()
+            self.job.wait(timeout=BakeJob.KILL_AFTER_S)
+        _active["job"] = None
+
+
+class HAIRSR_OT_bake(bpy.types.Operator):
+    """Export the scene, bake dense hair with hairsr-bake, and import it (Esc cancels)"""
+    bl_idname = "hairsr.bake"
+    bl_label = "Bake Dense Hair"
+    bl_options = {"REGISTER"}
+
+    reexport: BoolProperty(name="Export first", default=True,
+                           description="Export the scene before baking (off: bake the folder as it is, "
+                                       "e.g. a scene.json edited by hand)")
+
+    @classmethod
+    def poll(cls, context):
+        return running_job() is None and context.scene.hairsr.hair_object is not None
+
     def execute(self, context):
-        if not self._begin(context):
+        # Scripts and background mode: no event loop, so the job is polled here.
+        self.session = BakeSession(self.report)
+        if not self.session.begin(context, self.reexport):
             return {"CANCELLED"}
-        while not self.job.poll():
+        while not self.session.job.poll():
             time.sleep(0.05)
-        return self._end(context)
+        return self.session.end(context)
 
     def invoke(self, context, event):
         if context.window is None or bpy.app.background:
             return self.execute(context)
-        if not self._begin(context):
+        self.session = BakeSession(self.report)
+        if not self.session.begin(context, self.reexport):
             return {"CANCELLED"}
         wm = context.window_manager
         self._timer = wm.event_timer_add(0.1, window=context.window)
@@ -308,35 +350,20 @@ class HAIRSR_OT_bake(bpy.types.Operator):
         return {"RUNNING_MODAL"}
 
     def modal(self, context, event):
-        if event.type == "ESC" and event.value == "PRESS":
-            self.job.cancel()
-        if event.type != "TIMER" and not (event.type == "ESC"):
-            return {"PASS_THROUGH"}
-        done = self.job.poll()
-        s = context.scene.hairsr
-        s.bake_progress = self.job.fraction
-        s.bake_status = self.job.status
-        wm = context.window_manager
-        wm.progress_update(int(1000 * self.job.fraction))
-        if context.workspace is not None:
-            context.workspace.status_text_set("hairsr: %s   (Esc: cancel)" % self.job.status)
-        _redraw(context)
-        if not done:
-            return {"RUNNING_MODAL"} if event.type == "ESC" else {"PASS_THROUGH"}
-        wm.event_timer_remove(self._timer)
-        wm.progress_end()
-        if context.workspace is not None:
-            context.workspace.status_text_set(None)
-        result = self._end(context)
-        _redraw(context)
+        result = self.session.on_event(context, event.type, event.value)
+        if "FINISHED" in result or "CANCELLED" in result:
+            wm = context.window_manager
+            wm.event_timer_remove(self._timer)
+            wm.progress_end()
+        if event.type in ("TIMER", "ESC"):
+            _redraw(context)
         return result
 
     def cancel(self, context):
-        # Blender closes the operator (file load, quit): stop the child as well.
-        if getattr(self, "job", None) is not None:
-            self.job.cancel()
-            self.job.wait(timeout=BakeJob.KILL_AFTER_S)
-            _active["job"] = None
+        self.session.abort()
+        wm = context.window_manager
+        wm.event_timer_remove(self._timer)
+        wm.progress_end()
 
 
 CLASSES = (HAIRSR_OT_bake,)

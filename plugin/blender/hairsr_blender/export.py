@@ -395,7 +395,7 @@ def export_scene(context, settings=None, run_check=False):
     if role == "AUTO":
         role = "GUIDES" if kind == "PARTICLES" else "DENSE"
     if s.export_guides:
-        if role != "GUIDES":
+        if s.groom_role == "DENSE":
             res.warnings.append("guides simulated in Blender: the groom is taken as the guides")
         role = "GUIDES"
         if len(set(counts.tolist())) != 1:

@@ -275,35 +275,64 @@ def reopen(no_h5py):
     print("ok: reopened")
 
 
+class Reports:
+    def __init__(self):
+        self.items = []
+
+    def __call__(self, kind, message):
+        self.items.append((sorted(kind)[0], message))
+        print("report:", kind, message)
+
+
+def drive_modal(session, esc_when=None, timeout=240):
+    """Feeds the Bake operator's session the events Blender's modal loop would: a TIMER every
+    20 ms (and ESC PRESS once `esc_when(job)` holds). Returns the final return set."""
+    t0 = time.time()
+    sent_esc = False
+    while True:
+        if esc_when is not None and not sent_esc and esc_when(session.job):
+            sent_esc = True
+            r = session.on_event(bpy.context, "ESC", "PRESS")
+        else:
+            r = session.on_event(bpy.context, "TIMER")
+        if r & {"FINISHED", "CANCELLED"}:
+            return r
+        if time.time() - t0 > timeout:
+            raise AssertionError("the modal bake did not end within %d s" % timeout)
+        time.sleep(0.02)
+
+
 def cancel():
-    """Esc in the modal operator calls BakeJob.cancel(): the child is terminated mid-bake and
-    leaves no cache and no temporary file."""
+    """Esc in the modal Bake operator terminates hairsr-bake mid-bake: no cache, no temporary
+    file, the panel says cancelled."""
     install_addon()
     from hairsr_blender import bake
     ch, objs = character(frames=40, strands=400)
     save("character.blend")
-    panel(objs, method="sim")
-    plan = bake.plan_bake(bpy.context)
-    job = bake.BakeJob(plan.steps[:1])
-    job.start()
-    t0 = time.time()
-    while not job.poll():
-        if any(e.get("event") == "progress" and e.get("stage") == "bake" for e in job.events):
-            break
-        if time.time() - t0 > 120:
-            raise AssertionError("the bake reported no progress within 120 s")
-        time.sleep(0.02)
-    check(not job.finished, "cancelled while the bake runs (%s)" % job.status)
-    frames_done = max(int(e.get("done", 0)) for e in job.events if e.get("stage") == "bake")
-    job.cancel()
+    s = panel(objs, method="sim")
+    reports = Reports()
+    session = bake.BakeSession(reports)
+    check(session.begin(bpy.context), "the bake starts")
+    check(bake.running_job() is session.job and s.bake_running, "the panel shows a running bake")
+    check(bpy.ops.hairsr.bake.poll() is False, "a second bake cannot start meanwhile")
+
+    def mid_bake(job):
+        return any(e.get("event") == "progress" and e.get("stage") == "bake" for e in job.events)
+
     t1 = time.time()
-    job.wait(timeout=60)
-    log("cancel took %.2f s after %d of 40 frames" % (time.time() - t1, frames_done))
-    check(job.finished and job.cancelled and not job.ok, "the job ends cancelled")
+    r = drive_modal(session, esc_when=mid_bake)
+    job = session.job
+    frames_done = max(int(e.get("done", 0)) for e in job.events if e.get("stage") == "bake")
+    log("cancelled after %d of 40 frames, %.2f s after the bake started" % (frames_done, time.time() - t1))
+    check(r == {"CANCELLED"} and job.cancelled and not job.ok, "Esc ends the operator cancelled")
+    check(frames_done < 40, "it stopped mid-bake (%d of 40 frames)" % frames_done)
     check("cancelled" in job.error, "the tool's message: " + job.error)
-    files = os.listdir(plan.result.folder)
+    check(("WARNING", "hairsr: bake cancelled; no cache was written") in reports.items, "the operator reports it")
+    check(s.bake_status == "cancelled" and not s.bake_running and bake.running_job() is None, "the panel is reset")
+    files = os.listdir(session.plan.result.folder)
     check("dense.abc" not in files, "no cache was written")
     check(not any(".tmp" in f for f in files), "no temporary file is left: %s" % files)
+    check(bpy.data.objects.get("Hair hairsr") is None, "nothing was imported")
 
 
 def run_failing(op):
@@ -364,7 +393,17 @@ def guides_from_blender():
     bpy.context.scene.frame_set(5)
     _, pts, _ = export.read_strands(objs["hair"], bpy.context.evaluated_depsgraph_get())
     check(np.allclose(ref[4], formats.to_hairsr(pts), atol=1e-6), "guide cache frame 5 is the hair at frame 5")
-    check(bpy.ops.hairsr.bake() == {"FINISHED"}, "bake with Blender's guides: " + s.last_error)
+    # Through the modal operator's session, as the UI runs it (timer events until done).
+    from hairsr_blender import bake
+    reports = Reports()
+    session = bake.BakeSession(reports)
+    check(session.begin(bpy.context), "the bake starts")
+    r = drive_modal(session)
+    check(r == {"FINISHED"}, "bake with Blender's guides: " + s.last_error)
+    check(s.bake_progress == 1.0 and s.bake_status == "baked dense.abc", "the panel shows the finished bake")
+    check(any(k == "INFO" and m.startswith("hairsr: baked ") for k, m in reports.items), "the operator reports it")
+    progress = [e for e in session.job.events if e.get("event") == "progress"]
+    check(len(progress) >= 8, "progress events were read (%d)" % len(progress))
     dense = bpy.data.objects["Hair hairsr"]
     check(dense.hairsr_cache.points == 600 * 10, "600 dense strands were grown")
     check(bpy.data.objects.get("Hair hairsr guides") is not None, "the Blender guides are shown")
