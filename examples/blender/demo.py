@@ -57,21 +57,34 @@ def main():
     s.guide_ratio = 0.1
     s.show_guides = True
 
+    bpy.context.preferences.filepaths.save_version = 0  # no character.blend1 backups
+    t = time.time()
+    if bpy.ops.hairsr.export() != {"FINISHED"}:
+        print("demo: the export failed:", s.last_error)
+        sys.exit(1)
+    t_export = time.time() - t
     t = time.time()
     result = bpy.ops.hairsr.bake()
     if result != {"FINISHED"}:
         print("demo: the bake failed:", s.last_error)
         sys.exit(1)
-    print("demo: exported, baked and imported in %.1f s" % (time.time() - t))
+    print("demo: export and scene check %.1f s; export, bake and import %.1f s" % (t_export, time.time() - t))
+    dense = bpy.data.objects["Hair hairsr"]
+    scene = bpy.context.scene
+    t = time.time()
+    for f in range(scene.frame_start, scene.frame_end + 1):
+        scene.frame_set(f)
+    print("demo: playback %.1f ms per frame (frame_set, %d strands, %d points)" % (
+        1000 * (time.time() - t) / (scene.frame_end - scene.frame_start + 1), len(dense.data.curves),
+        len(dense.data.points)))
     guides = bpy.data.objects.get("Hair hairsr guides")
     if guides is not None:
         guides.hide_render = True  # shown in the viewport, left out of the picture
-    objs["hair"].hide_render = True  # the rest groom: the baked hair replaces it
-    objs["hair"].hide_viewport = True
 
-    scene = bpy.context.scene
     w, h = (int(x) for x in a.resolution.split("x"))
     character.setup_render(scene, resolution=(w, h))
+    scene.render.image_settings.color_mode = "RGB"
+    scene.render.image_settings.compression = 100
     scene.frame_set(a.frame)
     scene.render.filepath = os.path.join(out, "frame_%04d.png" % a.frame)
     bpy.ops.render.render(write_still=True)

@@ -209,6 +209,12 @@ def import_results(context, plan):
     parent = bpy.data.objects.get(res.parent_name)
     dense = playback.import_cache(context, res.cache_path, plan.dense_npy, name=res.name + " hairsr", parent=parent,
                                   sidecar=sidecar, role="dense", fallback_radius=s.fallback_radius)
+    hair = bpy.data.objects.get(res.name)
+    if s.hide_source and hair is not None and hair.type == "CURVES":
+        # Particle hair lives on its emitter mesh, which stays visible.
+        hair.hide_render = True
+        if hair.name in context.view_layer.objects:
+            hair.hide_set(True)
     guides = None
     if plan.guides_cache:
         guides = playback.import_cache(context, plan.guides_cache, plan.guides_npy, name=res.name + " hairsr guides",

@@ -261,7 +261,8 @@ def export_scene(context, settings=None, run_check=False):
     kind = hair_kind(hair)
     start, end = frame_range(scene, s)
     fps = scene.render.fps / scene.render.fps_base
-    mpu = scene.unit_settings.scale_length or 1.0
+    # Blender stores the unit scale in float32: 0.01 reads back as 0.0099999998.
+    mpu = float("%.7g" % (scene.unit_settings.scale_length or 1.0))
 
     surface = s.surface_object
     if surface is None:
@@ -439,7 +440,7 @@ def export_scene(context, settings=None, run_check=False):
     model = s.model or (prefs.get(context).default_model if prefs.get(context) else "")
     upres = {"groom_role": role.lower(), "method": s.method, "field": s.field}
     if role == "DENSE":
-        upres["guide_ratio"] = float(s.guide_ratio)
+        upres["guide_ratio"] = float("%.7g" % s.guide_ratio)  # a float32 property
     else:
         upres["dense_count"] = int(s.dense_count)
     if model:

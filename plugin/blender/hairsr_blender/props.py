@@ -113,6 +113,9 @@ class HairsrSettings(bpy.types.PropertyGroup):
                               description="After the bake, also import the simulated guides beside the dense hair")
     folder: StringProperty(name="Folder", subtype="DIR_PATH", default="//hairsr/",
                            description="Scene folder for the export and the cache (// is the .blend's folder)")
+    hide_source: BoolProperty(name="Hide groom after bake", default=True,
+                              description="After a bake, hide the source hair in the viewport and in renders "
+                                          "(the baked hair takes its place)")
     fallback_radius: FloatProperty(name="Strand radius", default=0.0001, min=0.0, subtype="DISTANCE",
                                    precision=5, description="Radius of imported strands when the cache has no widths")
 

@@ -102,6 +102,7 @@ class HAIRSR_PT_bake(_Panel, bpy.types.Panel):
         col.use_property_split = True
         col.prop(s, "folder")
         col.prop(s, "show_guides")
+        col.prop(s, "hide_source")
         col.prop(s, "fallback_radius")
         if not cache_io.h5py_available():
             col.label(text="h5py not found: playback reads NumPy files from `hairsr export-npy`", icon="INFO")

@@ -176,7 +176,7 @@ def bake_and_play(no_h5py):
     with open(scene_json) as f:
         sj = json.load(f)
     check(sj["frames"] == {"start": 1, "end": 12, "fps": 24.0}, "frame range and fps come from the scene")
-    check(sj["metres_per_unit"] == bpy.context.scene.unit_settings.scale_length, "units come from the scene")
+    check(sj["metres_per_unit"] == 1.0, "units come from the scene")
     check(len(sj["head_motion"]["keys"]) == 12, "one head key per frame")
     check([c["attach"] for c in sj["colliders"]] == ["head", "own"], "head collider follows the head, the "
           "shoulders get their own motion")
@@ -193,6 +193,7 @@ def bake_and_play(no_h5py):
     check(dense is not None and dense.type == "CURVES", "the dense hair is a Curves object")
     check(guides is not None and guides.type == "CURVES", "the guides are shown beside it")
     check(dense.parent == objs["scalp"], "the dense hair is parented to the scalp object")
+    check(objs["hair"].hide_render and objs["hair"].hide_get(), "the source groom is hidden after the bake")
     check(dense.data.surface == objs["scalp"], "its surface is the scalp")
     check(len(dense.data.materials) == 1 and dense.data.materials[0] is not None, "it has a hair material")
     link = dense.hairsr_cache
@@ -409,34 +410,180 @@ def guides_from_blender():
     check(bpy.data.objects.get("Hair hairsr guides") is not None, "the Blender guides are shown")
 
 
-def particles():
-    """Legacy particle hair exports (co_object, never ParticleHairKey.co) and passes scene check."""
+class FakeLayout:
+    """Stands in for UILayout when a panel is drawn without a window: every property and
+    operator a panel names must exist."""
+
+    def __init__(self, log):
+        self.log = log
+        self.use_property_split = self.use_property_decorate = False
+
+    def _sub(self, *a, **k):
+        return self
+
+    row = column = box = split = _sub
+
+    def prop(self, data, name, **k):
+        if name not in data.bl_rna.properties:
+            raise AssertionError("panel draws a missing property %s.%s" % (data, name))
+        self.log.append(name)
+
+    def prop_search(self, data, name, search_data, search_name, **k):
+        self.prop(data, name)
+        if search_name not in search_data.bl_rna.properties:
+            raise AssertionError("panel searches a missing collection %s" % search_name)
+
+    def operator(self, idname, **k):
+        mod, op = idname.split(".")
+        if not hasattr(getattr(bpy.ops, mod), op) or op not in dir(getattr(bpy.ops, mod)):
+            raise AssertionError("panel names a missing operator " + idname)
+        self.log.append(idname)
+
+    def template_list(self, listtype, list_id, data, prop, active_data, active_prop, **k):
+        if not hasattr(bpy.types, listtype):
+            raise AssertionError("missing UIList " + listtype)
+        self.prop(data, prop)
+        self.prop(active_data, active_prop)
+
+    def label(self, **k):
+        self.log.append("label:" + k.get("text", ""))
+
+
+def draw_panels(context):
+    from hairsr_blender import prefs, ui
+    drawn = []
+    for cls in ui.CLASSES:
+        if issubclass(cls, bpy.types.Panel) and (not hasattr(cls, "poll") or cls.poll(context)):
+            holder = type("P", (), {"layout": FakeLayout(drawn)})()
+            cls.draw(holder, context)
+    prefs.HairsrPreferences.draw(_PrefsProxy(FakeLayout(drawn)), context)
+    return drawn
+
+
+class _PrefsProxy:
+    """The preferences' draw() reads its own properties through `self`."""
+
+    def __init__(self, layout):
+        self.layout = layout
+        self._p = bpy.context.preferences.addons[ADDON].preferences
+
+    def __getattr__(self, name):
+        return getattr(self._p, name)
+
+
+def export_variants():
+    """Export paths the bake cases do not take: legacy particle hair (co_object, never
+    ParticleHairKey.co), a bone as the head, a closed surface (hairsr finds the scalp on it),
+    centimetre units, a custom frame range, a static collider, hairsr-bake found on PATH,
+    File > Import of a cache, and every panel drawn."""
     install_addon()
-    ch, objs = character(frames=4, strands=50)
+    ch, objs = character(frames=10, strands=50)
+    scene = bpy.context.scene
+    save("character.blend")
+
+    # Particle hair on the scalp, the head moved by a bone, a static box, centimetres.
     bpy.data.objects.remove(objs["hair"])
     scalp = objs["scalp"]
     mod = scalp.modifiers.new("hair", "PARTICLE_SYSTEM")
     st = mod.particle_system.settings
-    st.type = "HAIR"
-    st.count = 80
-    st.hair_length = 0.2
-    st.hair_step = 7
-    save("character.blend")
-    s = bpy.context.scene.hairsr
+    st.type, st.count, st.hair_length, st.hair_step = "HAIR", 80, 0.2, 7
+    arm = bpy.data.objects.new("Rig", bpy.data.armatures.new("Rig"))
+    scene.collection.objects.link(arm)
+    bpy.context.view_layer.objects.active = arm
+    bpy.ops.object.mode_set(mode="EDIT")
+    b = arm.data.edit_bones.new("neck")
+    b.head, b.tail = (0.0, 0.0, 1.45), (0.0, 0.0, 1.55)
+    bpy.ops.object.mode_set(mode="OBJECT")
+    pb = arm.pose.bones["neck"]
+    pb.rotation_mode = "XYZ"
+    for f, ang in ((1, 0.0), (10, 0.5)):
+        pb.rotation_euler = (0.0, ang, 0.0)
+        pb.keyframe_insert("rotation_euler", frame=f)
+    box = bpy.data.objects.new("Box", bpy.data.meshes.new("Box"))
+    import bmesh
+    bm = bmesh.new()
+    bmesh.ops.create_cube(bm, size=0.1)
+    bm.to_mesh(box.data)
+    bm.free()
+    box.location = (0.3, 0.0, 1.0)
+    scene.collection.objects.link(box)
+    scene.unit_settings.scale_length = 0.01
+
+    s = scene.hairsr
     s.hair_object = scalp
-    item = s.colliders.add()
-    item.object, item.shape = objs["head"], "SPHERE"
-    check(bpy.ops.hairsr.export() == {"FINISHED"}, "export of particle hair: " + s.last_error)
+    s.head_source, s.head_armature, s.head_bone = "BONE", arm, "neck"
+    s.use_scene_range, s.frame_start, s.frame_end = False, 2, 9
+    for ob, shape in ((objs["head"], "SPHERE"), (box, "MESH")):
+        item = s.colliders.add()
+        item.object, item.shape = ob, shape
+    # hairsr-bake from PATH when the preference is empty.
+    prefs = bpy.context.preferences.addons[ADDON].preferences
+    prefs.bake_path = ""
+    os.environ["PATH"] = ARGS.bin + os.pathsep + os.environ.get("PATH", "")
+    check(bpy.ops.hairsr.export() == {"FINISHED"}, "export of particle hair on a bone-driven head: " + s.last_error)
     folder = os.path.join(ARGS.work, "hairsr", "Scalp")
     with open(os.path.join(folder, "scene.json")) as f:
         sj = json.load(f)
     check(sj["upres"]["groom_role"] == "guides", "particle hair is taken as guides")
-    rc, out = tool("hairsr", "info", os.path.join(folder, "groom.hair"))
-    check(rc == 0, "hairsr reads the particle groom")
+    check(sj["metres_per_unit"] == 0.01, "centimetre units: metres_per_unit 0.01")
+    check(sj["frames"]["start"] == 2 and sj["frames"]["end"] == 9, "the panel's frame range")
+    check([c["attach"] for c in sj["colliders"]] == ["own", "static"],
+          "the head sphere (keyed itself, not by the bone) gets its own motion; the box is static")
     p = subprocess.run([os.path.join(ARGS.bin, "hairsr"), "info", os.path.join(folder, "groom.hair"), "--json"],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     info = json.loads(p.stdout.decode())
-    check(info.get("strands") == 80, "80 particle strands: %s" % info.get("strands"))
+    check(info.get("strands") == 80 and info.get("points") == 640, "80 particle strands of 8 keys")
+    # The bone's motion: a point on the bone's head (its pivot) stays, one above it turns.
+    keys = sj["head_motion"]["keys"]
+    check(len(keys) == 8, "8 head keys")
+    from mathutils import Quaternion, Vector
+    scene.frame_set(9)
+    bone_world = arm.matrix_world @ pb.matrix
+    scene.frame_set(2)
+    bone_rest = arm.matrix_world @ pb.matrix
+    x = Vector((0.02, 0.03, 1.6))
+    want = bone_world @ bone_rest.inverted() @ x
+    k = keys[-1]
+    q = Quaternion(k["rotation_quat"])
+    piv = Vector(sj["head_motion"]["pivot"])
+    xh = Vector((x.x, x.z, -x.y))
+    got = q @ (xh - piv) + piv + Vector(k["translation"])
+    check((Vector((got.x, -got.z, got.y)) - want).length < 1e-5, "the head key at frame 9 moves points as the bone")
+
+    # A Curves groom on the closed head: hairsr finds the scalp as faces near the roots.
+    hair = ch.add_curves("Hair2", ch.groom_strands(40, 8, 0.2), objs["head"], 0.0005, scene.collection)
+    hair.parent = objs["head"]
+    s.hair_object, s.surface_object, s.head_source = hair, None, "SURFACE"
+    s.colliders.clear()
+    check(bpy.ops.hairsr.export() == {"FINISHED"}, "export on a closed surface: " + s.last_error)
+    with open(os.path.join(ARGS.work, "hairsr", "Hair2", "scene.json")) as f:
+        sj = json.load(f)
+    check("scalp" not in sj and sj["colliders"][0]["type"] == "mesh" and sj["colliders"][0]["attach"] == "head",
+          "no scalp mesh; the head is the first mesh collider and follows the head")
+
+    # File > Import of a cache written elsewhere (no parent: the object's matrix turns hairsr's
+    # Y-up into Blender's Z-up).
+    abc = os.path.join(ARGS.work, "groom.abc")
+    rc, err = tool("hairsr", "convert", os.path.join(folder, "groom.hair"), "-o", abc)
+    check(rc == 0, "hairsr convert: " + err.strip())
+    check(bpy.ops.hairsr.import_cache(filepath=abc) == {"FINISHED"}, "File > Import > hairsr cache")
+    ob = bpy.data.objects["groom"]
+    ref, _ = reference_positions(abc, os.path.join(ARGS.work, "groom_npy"))
+    check(np.array_equal(positions_of(ob), ref[0]), "the imported cache's points equal the file's")
+    from hairsr_blender import formats
+    check(np.allclose(world_points(ob, positions_of(ob)), formats.to_blender(ref[0]), atol=1e-6),
+          "and sit in Blender's axes")
+    n_curves = len(bpy.data.hair_curves)
+    check(bpy.ops.hairsr.import_cache(filepath=abc) == {"FINISHED"}, "importing it again")
+    check(bpy.data.objects["groom"] == ob and "groom.001" not in bpy.data.objects
+          and len(bpy.data.hair_curves) == n_curves, "replaces the object's curves instead of adding objects")
+    check(np.array_equal(positions_of(ob), ref[0]), "with the same points")
+
+    # Every panel draws with properties and operators that exist.
+    bpy.context.view_layer.objects.active = ob
+    drawn = draw_panels(bpy.context)
+    check("hair_object" in drawn and "hairsr.bake" in drawn and "hairsr.reload_cache" in drawn
+          and "bake_path" in drawn, "the panels draw (%d items)" % len(drawn))
 
 
 CASES = {
@@ -447,7 +594,7 @@ CASES = {
     "cancel": cancel,
     "broken_scene": broken_scene,
     "guides_from_blender": guides_from_blender,
-    "particles": particles,
+    "export_variants": export_variants,
 }
 
 
