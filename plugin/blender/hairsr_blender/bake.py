@@ -126,9 +126,15 @@ class BakeJob:
             return False
         self._thread.join(timeout=1.0)
         self.proc.stderr.close()
-        if self.cancelled:
+        if self.cancelled and rc == 0 and self.index == len(self.steps) - 1:
+            # The last step had already finished when the cancel came: its result stands.
+            self.cancelled = False
+        elif self.cancelled:
             self.finished, self.ok = True, False
             self.error = formats.tool_error_line(self.lines) or "cancelled"
+            if rc == 0 and self.steps[self.index].output:
+                self.error = "cancelled after %s was written (it is complete but was not imported)" % \
+                    os.path.basename(self.steps[self.index].output)
             self.status = "cancelled"
             return True
         if rc != 0:
@@ -231,11 +237,15 @@ def running_job():
 
 
 def _redraw(context):
+    """Redraws the sidebars that show the panel, not the 3D views themselves (software GL
+    makes a full viewport redraw per timer tick expensive)."""
     wm = context.window_manager
     for w in wm.windows:
         for a in w.screen.areas:
-            if a.type in ("VIEW_3D", "PROPERTIES"):
-                a.tag_redraw()
+            if a.type == "VIEW_3D":
+                for r in a.regions:
+                    if r.type == "UI":
+                        r.tag_redraw()
 
 
 class BakeSession:
@@ -247,6 +257,7 @@ class BakeSession:
         self.report = report
         self.plan = None
         self.job = None
+        self.changed = False
 
     def begin(self, context, reexport=True):
         """Exports and starts the job; returns False (after reporting) when it cannot start."""
@@ -275,13 +286,15 @@ class BakeSession:
             return {"PASS_THROUGH"}
         done = self.job.poll()
         s = context.scene.hairsr
-        s.bake_progress = self.job.fraction
-        s.bake_status = self.job.status
-        wm = context.window_manager
-        if hasattr(wm, "progress_update"):
-            wm.progress_update(int(1000 * self.job.fraction))
-        if getattr(context, "workspace", None) is not None:
-            context.workspace.status_text_set(None if done else "hairsr: %s   (Esc: cancel)" % self.job.status)
+        self.changed = s.bake_status != self.job.status or done
+        if self.changed:
+            s.bake_progress = self.job.fraction
+            s.bake_status = self.job.status
+            wm = context.window_manager
+            if hasattr(wm, "progress_update"):
+                wm.progress_update(int(1000 * self.job.fraction))
+            if getattr(context, "workspace", None) is not None:
+                context.workspace.status_text_set(None if done else "hairsr: %s   (Esc: cancel)" % self.job.status)
         if not done:
             return {"RUNNING_MODAL"} if event_type == "ESC" else {"PASS_THROUGH"}
         return self.end(context)
@@ -361,7 +374,7 @@ class HAIRSR_OT_bake(bpy.types.Operator):
             wm = context.window_manager
             wm.event_timer_remove(self._timer)
             wm.progress_end()
-        if event.type in ("TIMER", "ESC"):
+        if self.session.changed:
             _redraw(context)
         return result
 
