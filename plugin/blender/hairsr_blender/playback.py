@@ -162,6 +162,8 @@ def _build_curves_data(name, counts, positions, context):
     ob = bpy.data.objects.new(name, cu)
     context.scene.collection.objects.link(ob)
     view_layer = context.view_layer
+    if context.mode != "OBJECT" and context.object is not None:
+        bpy.ops.object.mode_set(mode="OBJECT")  # the conversion runs in object mode
     selected = [x for x in view_layer.objects if x.select_get()]
     active = view_layer.objects.active
     for x in selected:

@@ -53,4 +53,4 @@ def get(context=None):
 
 def bake_executable(context=None):
     p = get(context)
-    return tools.find_bake(p.bake_path if p else "")
+    return tools.find_bake(bpy.path.abspath(p.bake_path) if p and p.bake_path else "")

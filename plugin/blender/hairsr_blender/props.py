@@ -33,7 +33,7 @@ def _is_armature(self, ob):
 
 
 class HairsrColliderItem(bpy.types.PropertyGroup):
-    object: PointerProperty(name="Object", type=bpy.types.Object,
+    object: PointerProperty(name="Object", type=bpy.types.Object, poll=_is_mesh,
                             description="The collider (its evaluated mesh at the first frame)")
     shape: EnumProperty(
         name="Shape", default="MESH",
