@@ -11,3 +11,7 @@ target_compile_definitions(test_cli_inputs PRIVATE HAIRSR_BIN_DIR="${PROJECT_BIN
 hairsr_test(test_cli_cache SOURCES test_cli_cache.cpp LIBS hairsr_io_alembic hairsr_io_curves hairsr_strand LABELS cli)
 add_dependencies(test_cli_cache hairsr)
 target_compile_definitions(test_cli_cache PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+# `hairsr export-npy` / `import-npy` (the Blender add-on's fallback without h5py).
+hairsr_test(test_export_npy SOURCES test_export_npy.cpp LIBS hairsr_io_alembic LABELS cli)
+add_dependencies(test_export_npy hairsr)
+target_compile_definitions(test_export_npy PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
