@@ -2,6 +2,7 @@
 # Alembic-HDF5 curve caches. HDF5 is private: no public header includes hdf5.h.
 hairsr_module(hairsr_io_alembic
   SOURCES murmur3.cpp hdf5_util.cpp abc_archive.cpp curve_cache_writer.cpp curve_cache_reader.cpp
+    cache_merge.cpp
   PUBLIC_LIBS hairsr_strand
   PRIVATE_LIBS HDF5::HDF5)
 target_compile_definitions(hairsr_io_alembic PRIVATE HAIRSR_VERSION="${PROJECT_VERSION}")

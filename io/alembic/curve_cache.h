@@ -30,6 +30,11 @@ struct CurveCacheOptions {
     /// Archive `_ai_DateWritten`. Empty: the current local time in ctime() form
     /// ("Mon Dec 14 16:31:02 2026"). Set it for byte-reproducible caches.
     std::string dateWritten;
+    /// Exact time sampling, seconds: the time between samples and the time of sample 0, as
+    /// another cache stores them (CurveCacheInfo::fps and startTime), so that a cache copied
+    /// or merged from it holds the same bits (1 / (1 / fps) is not always fps, e.g. 29.97).
+    /// Both 0: `1 / fps` and `firstFrame / fps`.
+    double timePerSample = 0, startTime = 0;
 };
 
 /// Streams an animated linear-curve cache frame by frame; memory bounded by one frame.
@@ -77,6 +82,7 @@ struct CurveCacheInfo {
     int frames = 0;          ///< samples of P
     double fps = 24;         ///< samples per second (1 / time per sample)
     double startTime = 0;    ///< time of sample 0, seconds
+    double timePerSample = 1.0 / 24;  ///< seconds between samples, as stored (fps = 1 / it)
     int firstFrame = 1;      ///< round(startTime * fps)
     std::vector<int32_t> nVertices;   ///< [curves]
     bool hasWidths = false, hasVelocities = false;

@@ -340,6 +340,7 @@ struct CurveCacheReader::Impl {
         const uint32_t ts = pInfo.timeSampling;
         if (ts == 0) {
             info.fps = 1.0;
+            info.timePerSample = 1.0;
             info.startTime = 0.0;
         } else {
             const std::string t = std::to_string(ts);
@@ -358,6 +359,7 @@ struct CurveCacheReader::Impl {
             if (times.empty()) bad("/@" + t + ".time is empty");
             if (!(std::isfinite(tpc) && tpc > 0)) bad("/@" + t + ".ttpc is not > 0");
             info.fps = 1.0 / tpc;
+            info.timePerSample = tpc;
             info.startTime = times[0];
         }
         info.firstFrame = int(std::lround(info.startTime * info.fps));

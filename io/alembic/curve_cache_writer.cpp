@@ -105,6 +105,12 @@ CurveCacheWriter::CurveCacheWriter(const std::filesystem::path& path,
     if (!(std::isfinite(m.opt.fps) && m.opt.fps > 0))
         throw ValueError(f + ": CurveCacheOptions.fps = " + std::to_string(m.opt.fps) +
                          " samples/s must be finite and > 0");
+    const bool exactTime = m.opt.timePerSample != 0 || m.opt.startTime != 0;
+    if (exactTime && !(std::isfinite(m.opt.timePerSample) && m.opt.timePerSample > 0 &&
+                       std::isfinite(m.opt.startTime)))
+        throw ValueError(f + ": CurveCacheOptions.timePerSample = " +
+                         std::to_string(m.opt.timePerSample) + " s must be finite and > 0 " +
+                         "(and startTime finite)");
     checkMetaValue(f, "application", m.opt.application);
     checkMetaValue(f, "description", m.opt.description);
     checkMetaValue(f, "dateWritten", m.opt.dateWritten);
@@ -148,7 +154,9 @@ CurveCacheWriter::CurveCacheWriter(const std::filesystem::path& path,
     m.archive = std::make_unique<ArchiveWriter>(m.atomic.tempPath(), meta);
     ArchiveWriter& a = *m.archive;
     const uint32_t ts =
-        a.addUniformTimeSampling(1.0 / m.opt.fps, double(m.opt.firstFrame) / m.opt.fps);
+        exactTime ? a.addUniformTimeSampling(m.opt.timePerSample, m.opt.startTime)
+                  : a.addUniformTimeSampling(1.0 / m.opt.fps,
+                                             double(m.opt.firstFrame) / m.opt.fps);
 
     auto xform = a.createObject(a.top(), m.opt.xformName, kXformMeta);
     auto xc = a.createCompound(a.properties(xform), ".xform", "schema=AbcGeom_Xform_v3");
