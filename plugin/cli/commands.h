@@ -30,6 +30,8 @@ void registerDataset(CLI::App& app, GlobalOptions& g);
 void registerTrain(CLI::App& app, GlobalOptions& g);
 void registerBench(CLI::App& app, GlobalOptions& g);
 void registerCompare(CLI::App& app, GlobalOptions& g);
+void registerMerge(CLI::App& app, GlobalOptions& g);
+void registerFarm(CLI::App& app, GlobalOptions& g);
 
 /// Adds --threads, --progress, -q, -v to a (sub)command.
 void addCommonOptions(CLI::App& cmd, GlobalOptions& g);

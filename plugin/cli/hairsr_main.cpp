@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
     registerTrain(app, g);
     registerBench(app, g);
     registerCompare(app, g);
+    registerMerge(app, g);
+    registerFarm(app, g);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
