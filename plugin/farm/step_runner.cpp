@@ -118,9 +118,10 @@ StepResult runStep(const Plan& plan, const Step& step, Progress* progress) {
             es.code = 127;
         }
         // A scheduler that cancels a job signals every process of it at once: the tool may
-        // die of the signal before this process sees its own. Give that signal a moment to
-        // arrive before calling the attempt a failure worth a retry.
-        if (!cancelled && progress && (es.signal == SIGTERM || es.signal == SIGINT || es.signal == SIGKILL)) {
+        // end (killed, or exiting 1 after its own clean cancel) before this process sees its
+        // signal. Give that signal a moment to arrive before calling the attempt a failure
+        // worth a retry.
+        if (!cancelled && progress && !es.ok()) {
             const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(2);
             while (!progress->cancelled() && std::chrono::steady_clock::now() < until)
                 std::this_thread::sleep_for(std::chrono::milliseconds(20));

@@ -5,6 +5,8 @@
 // only what is missing, and the merged cache equals a single bake of the whole shot.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
 #include <chrono>
 #include <thread>
 
@@ -275,6 +277,45 @@ TEST(FarmLocal, RetriesReportsTheFailedChunkResumesOnlyWhatIsMissingAndMergesExa
                        "none"});
     ASSERT_TRUE(c.status.ok()) << c.err;
     test::expectSameCache(dir / "out" / "a.abc", dir / "whole.abc", {3, 6});
+}
+
+TEST(FarmLocal, CancelStopsALocalRun) {
+    FarmDir dir("scratch_farm");
+    const fs::path a = test::writeShot(dir.path, "a", 4, 30);
+    const fs::path hang = dir / "hang.sh";
+    std::ofstream(hang) << "#!/bin/sh\nexec sleep 120\n";
+    ::chmod(hang.c_str(), 0755);
+    const fs::path job = dir / "job";
+    ChildProcess run = ChildProcess::start({test::hairsrBin(), "farm", "submit", a.string(), "--chunk-frames", "2",
+                                            "--job-dir", job.string(), "--local", "-j", "2", "--retries", "0",
+                                            "--bake-tool", hang.string(), "--progress", "none"},
+                                           dir / "run.log");
+    // Wait (bounded) until both chunks run.
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+    JobStatus js;
+    bool running = false;
+    while (!running && std::chrono::steady_clock::now() < end) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+        if (!fs::exists(job / "plan.json")) continue;
+        js = jobStatus(loadPlan(job));
+        running = !js.shots.empty() && js.shots[0].count("chunk", StepPhase::Running) == 2;
+    }
+    if (!running) {
+        run.signal(SIGKILL);
+        run.wait();
+        FAIL() << "the chunks never ran: " << test::slurp(dir / "run.log");
+    }
+    EXPECT_NE(js.localRunner, 0);
+    const Captured c = test::runTool({test::hairsrBin(), "farm", "cancel", job.string()});
+    ASSERT_TRUE(c.status.ok()) << c.err;
+    EXPECT_NE(c.err.find("cancelled local run, pid"), std::string::npos) << c.err;
+    const ExitStatus es = run.wait();
+    EXPECT_EQ(es.code, 1) << test::slurp(dir / "run.log");
+    js = jobStatus(loadPlan(job));
+    EXPECT_EQ(js.localRunner, 0);
+    EXPECT_EQ(js.shots[0].count("chunk", StepPhase::Cancelled), 2);
+    EXPECT_FALSE(js.shots[0].merged);
+    EXPECT_EQ(js.active(), 0);
 }
 
 }  // namespace

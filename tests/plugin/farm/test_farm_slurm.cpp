@@ -55,7 +55,7 @@ TEST(FarmSlurm, TwoShotsInFourChunksRetryFailResumeAndMergeExactly) {
     requireSlurm();
     FarmDir dir("scratch_farm_slurm");
     const fs::path a = test::writeShot(dir.path, "a", 8, 30);
-    const fs::path b = test::writeShot(dir.path, "b", 8, -25);
+    const fs::path b = test::writeShot(dir.path, "b", 8, -25, "sr");  // the main job's method
     // Chunks 1-2, 3-4, 5-6, 7-8. Shot a's chunk 3-4 fails once; shot b's chunk 5-6 fails
     // while BROKEN exists.
     const fs::path wrapper = test::writeBakeWrapper(dir.path, "a", "3-4", "b", "5-6");
