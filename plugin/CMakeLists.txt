@@ -1,4 +1,4 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-# What meets the outside world: command-line tools (and later the Blender add-on, farm).
+# What meets the outside world: command-line tools, farm baking (and later the Blender add-on).
 add_subdirectory(farm)
 add_subdirectory(cli)

@@ -27,6 +27,15 @@ using namespace hairsr::farm;
 
 namespace {
 
+/// --progress, -q, -v (a farm command's threads are those of its steps: --threads-per-task).
+void addFarmOptions(CLI::App& cmd, GlobalOptions& g) {
+    cmd.add_option("--progress", g.progress, "auto, bar, plain, json or none")
+        ->check(CLI::IsMember({"auto", "bar", "plain", "json", "none"}))
+        ->capture_default_str();
+    cmd.add_flag("-q,--quiet", g.quiet, "print nothing but errors");
+    cmd.add_flag("-v,--verbose", g.verbose, "print more");
+}
+
 struct SubmitArgs {
     std::vector<std::string> scenes;
     std::string shotsFile, jobDir, outputDir, method, bakeTool, envScript;
@@ -240,9 +249,11 @@ int runStatus(const JobArgs& a, const GlobalOptions& g) {
         std::printf("%s%s\n", parts.c_str(), ss.merged ? (" -> " + ss.shot->output.string()).c_str() : "");
         for (const StepStatus& st : ss.steps) {
             if (st.phase == StepPhase::Done || st.phase == StepPhase::NotRun) continue;
-            std::printf("  %s %s %d (frames %d-%d): %s%s%s; log %s\n", phaseName(st.phase), st.step->stage.c_str(),
+            std::error_code ec;
+            const std::string log = fs::exists(st.step->log, ec) ? "; log " + st.step->log.string() : "";
+            std::printf("  %s %s %d (frames %d-%d): %s%s%s%s\n", phaseName(st.phase), st.step->stage.c_str(),
                         st.step->index, st.step->first, st.step->last, st.detail.c_str(),
-                        st.job.empty() ? "" : ", slurm ", st.job.c_str(), st.step->log.c_str());
+                        st.job.empty() ? "" : ", slurm ", st.job.c_str(), log.c_str());
         }
     }
     (void)g;
@@ -333,8 +344,9 @@ void registerFarm(CLI::App& app, GlobalOptions& g) {
     submit->add_option("--threads-per-task", s->threadsPerTask,
                        "threads of each step: sbatch --cpus-per-task and the tools' --threads (default 1 on Slurm, cores / -j locally)")
         ->check(CLI::NonNegativeNumber);
-    submit->add_option("--sbatch-arg", s->sbatchArgs, "one more sbatch argument (repeat it; e.g. --sbatch-arg=--qos=low)")
-        ->allow_extra_args(false);
+    submit->add_option("--sbatch-arg", s->sbatchArgs, "one more sbatch argument, one word (repeat it; write --sbatch-arg=--qos=low)")
+        ->expected(1)
+        ->take_all();
     submit->add_option("--env-script", s->envScript, "a shell file every job sources first (module load ...)");
     submit->add_option("--retries", s->retries, "extra attempts of a failed step")->capture_default_str()->check(CLI::NonNegativeNumber);
     submit->add_option("--bake-tool", s->bakeTool, "the hairsr-bake the chunks run (default: the one beside this hairsr)");
@@ -342,20 +354,20 @@ void registerFarm(CLI::App& app, GlobalOptions& g) {
     submit->add_flag("--json", s->json, "with --dry-run: the plan as JSON");
     submit->add_flag("--local", s->local, "run the plan on this machine instead of Slurm");
     submit->add_option("-j,--jobs", s->jobs, "with --local: steps at once")->capture_default_str()->check(CLI::PositiveNumber);
-    addCommonOptions(*submit, g);
+    addFarmOptions(*submit, g);
     submit->callback([s, &g] { g.run = [s, &g] { return runSubmit(*s, g); }; });
 
     auto* status = farm->add_subcommand("status", "Per shot: chunks done / running / failed, from Slurm and the job folder");
     auto st = std::make_shared<JobArgs>();
     status->add_option("JOBDIR", st->jobDir, "job folder")->required();
     status->add_flag("--json", st->json, "JSON on stdout");
-    addCommonOptions(*status, g);
+    addFarmOptions(*status, g);
     status->callback([st, &g] { g.run = [st, &g] { return runStatus(*st, g); }; });
 
     auto* cancel = farm->add_subcommand("cancel", "Stop every queued or running job of a job folder");
     auto c = std::make_shared<JobArgs>();
     cancel->add_option("JOBDIR", c->jobDir, "job folder")->required();
-    addCommonOptions(*cancel, g);
+    addFarmOptions(*cancel, g);
     cancel->callback([c, &g] { g.run = [c, &g] { return runCancel(*c, g); }; });
 
     auto* resume = farm->add_subcommand("resume", "Run or submit only what is missing (finished chunks and guides are reused)");
@@ -363,7 +375,7 @@ void registerFarm(CLI::App& app, GlobalOptions& g) {
     resume->add_option("JOBDIR", r->jobDir, "job folder")->required();
     resume->add_flag("--local", r->local, "run the rest on this machine even if the plan was for Slurm");
     resume->add_option("-j,--jobs", r->jobs, "with a local run: steps at once (default: the plan's)")->check(CLI::PositiveNumber);
-    addCommonOptions(*resume, g);
+    addFarmOptions(*resume, g);
     resume->callback([r, &g] { g.run = [r, &g] { return runResume(*r, g); }; });
 
     auto* exec = farm->add_subcommand("exec", "Run one step of a plan with its retries (what the job scripts run)");

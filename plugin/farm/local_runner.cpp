@@ -37,9 +37,9 @@ std::string startTimeOf(int pid) {
 fs::path pidFile(const Plan& plan) { return plan.jobDir / "local.pid"; }
 
 struct Node {
-    const Shot* shot;
-    const Stage* stage;
-    const Step* step;
+    const Shot* shot = nullptr;
+    const Stage* stage = nullptr;
+    const Step* step = nullptr;
     enum State { Waiting, Running, Done, Failed, Skipped } state = Waiting;
     ChildProcess child;
 };
@@ -78,7 +78,13 @@ LocalRunSummary runLocal(const Plan& plan, int jobs, const std::function<void(co
     std::vector<Node> nodes;
     for (const Shot& shot : plan.shots)
         for (const Stage& st : shot.stages)
-            for (const Step& s : st.steps) nodes.push_back(Node{&shot, &st, &s});
+            for (const Step& s : st.steps) {
+                Node n;
+                n.shot = &shot;
+                n.stage = &st;
+                n.step = &s;
+                nodes.push_back(std::move(n));
+            }
     LocalRunSummary sum;
     for (Node& n : nodes)
         if (stepDone(*n.step)) {

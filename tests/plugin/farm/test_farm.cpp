@@ -86,6 +86,21 @@ TEST(FarmPlan, ChunksEveryShotIntoStagesThatWaitForEachOther) {
     EXPECT_THROW(writeJobFolder(p), IoError);  // never into an existing folder
 }
 
+TEST(FarmPlan, ASceneWithItsOwnGuideCacheNeedsNoGuideStage) {
+    FarmDir dir("scratch_farm");
+    const fs::path a = test::writeShot(dir.path, "a", 6, 20);
+    std::string text = test::slurp(a);
+    text.insert(text.rfind('}'), ", \"guides\": {\"cache\": \"dcc_guides.abc\"}");
+    std::ofstream(a) << text;
+    const Plan p = buildPlan(request({a}, dir / "job", 3));
+    const Shot& s = p.shots[0];
+    EXPECT_EQ(s.stage("guides"), nullptr);
+    ASSERT_NE(s.stage("chunk"), nullptr);
+    EXPECT_TRUE(s.stage("chunk")->after.empty());
+    EXPECT_EQ(s.bakeScene, a);  // baked as it is
+    EXPECT_EQ(s.guides, dir / "a" / "dcc_guides.abc");
+}
+
 TEST(FarmPlan, RefusesBadRequestsAndNamesTheScene) {
     FarmDir dir("scratch_farm");
     const fs::path a = test::writeShot(dir.path, "a", 4, 20);
