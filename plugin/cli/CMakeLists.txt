@@ -12,6 +12,7 @@ add_executable(hairsr hairsr_main.cpp cmd_info.cpp cmd_convert.cpp cmd_scene.cpp
   cmd_dataset.cpp cmd_train.cpp cmd_bench.cpp cmd_compare.cpp cmd_merge.cpp cmd_farm.cpp)
 target_link_libraries(hairsr PRIVATE hairsr_cli hairsr_strand hairsr_io_scene hairsr_io_curves
   hairsr_io_mesh hairsr_io_image hairsr_farm nlohmann_json::nlohmann_json)
+add_dependencies(hairsr hairsr-farm-step)  # farm steps run it
 add_executable(hairsr-bake bake_main.cpp)
 target_link_libraries(hairsr-bake PRIVATE hairsr_cli)
 # `hairsr bench` (scenes, metrics, child-process runner, reports); also used by its test.

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// `hairsr farm submit|status|cancel|resume|exec`: batch baking of shots on a Slurm farm (or on
+// `hairsr farm submit|status|cancel|resume`: batch baking of shots on a Slurm farm (or on
 // this machine with --local) through the plan of plugin/farm/farm_plan.h. stdout carries
 // data only: the job folder of a submit, the plan of a dry run, the status table or JSON.
 #include <unistd.h>
@@ -51,10 +51,6 @@ struct JobArgs {
     int jobs = 0;
 };
 
-struct ExecArgs {
-    std::string jobDir, shot, stage;
-    int index = 0;
-};
 
 fs::path selfExe() {
     std::error_code ec;
@@ -146,6 +142,9 @@ int runSubmit(const SubmitArgs& a, const GlobalOptions& g) {
     rq.outputDir = a.outputDir;
     const fs::path self = selfExe();
     rq.hairsrTool = self;
+    rq.stepTool = self.parent_path() / "hairsr-farm-step";
+    if (access(rq.stepTool.c_str(), X_OK) != 0)
+        throw IoError(rq.stepTool.string() + ": hairsr-farm-step is missing beside hairsr (build it)");
     rq.bakeTool = a.bakeTool.empty() ? self.parent_path() / "hairsr-bake" : fs::absolute(a.bakeTool);
     if (access(rq.bakeTool.c_str(), X_OK) != 0)
         throw IoError(rq.bakeTool.string() + ": the bake tool is not an executable (give --bake-tool)");
@@ -308,21 +307,6 @@ int runResume(const JobArgs& a, const GlobalOptions& g) {
     return 0;
 }
 
-int runExec(const ExecArgs& a, const GlobalOptions& g) {
-    CliProgress progress(ProgressMode::None, true);
-    progress.installSignalHandlers();
-    const Plan plan = loadPlan(a.jobDir);
-    const Step& step = plan.step(a.shot, a.stage, a.index);
-    const StepResult r = runStep(plan, step, &progress);
-    if (r == StepResult::Done) return 0;
-    StepState st;
-    readStepState(step, st);
-    if (r == StepResult::Cancelled) throw Cancelled();
-    throw Error(step.id() + ": failed after " + std::to_string(st.attempt) + " attempt(s), last " + st.exit + "; log " +
-                step.log.string());
-    (void)g;
-}
-
 }  // namespace
 
 void registerFarm(CLI::App& app, GlobalOptions& g) {
@@ -378,13 +362,6 @@ void registerFarm(CLI::App& app, GlobalOptions& g) {
     addFarmOptions(*resume, g);
     resume->callback([r, &g] { g.run = [r, &g] { return runResume(*r, g); }; });
 
-    auto* exec = farm->add_subcommand("exec", "Run one step of a plan with its retries (what the job scripts run)");
-    auto e = std::make_shared<ExecArgs>();
-    exec->add_option("JOBDIR", e->jobDir, "job folder")->required();
-    exec->add_option("SHOT", e->shot, "shot name")->required();
-    exec->add_option("STAGE", e->stage, "stage: guides, chunk or merge")->required();
-    exec->add_option("INDEX", e->index, "step index (the array task id)")->required();
-    exec->callback([e, &g] { g.run = [e, &g] { return runExec(*e, g); }; });
 }
 
 }  // namespace hairsr::cli

@@ -196,7 +196,7 @@ Plan buildPlan(const PlanRequest& rq) {
     if (rq.localJobs < 1) throw ValueError("farm submit: -j must be >= 1");
     if (rq.threadsPerTask < 0) throw ValueError("farm submit: --threads-per-task must be >= 0");
     if (rq.jobDir.empty()) throw ValueError("farm submit: no job folder");
-    for (const fs::path& tool : {rq.hairsrTool, rq.bakeTool})
+    for (const fs::path& tool : {rq.hairsrTool, rq.bakeTool, rq.stepTool})
         if (tool.empty() || !tool.is_absolute())
             throw ValueError("farm submit: tool path '" + tool.string() + "' must be absolute");
     if (!rq.slurm.envScript.empty() && !fs::is_regular_file(rq.slurm.envScript))
@@ -215,6 +215,7 @@ Plan buildPlan(const PlanRequest& rq) {
                                                          : std::max(1, cores / rq.localJobs);
     plan.method = rq.method;
     plan.hairsrTool = rq.hairsrTool;
+    plan.stepTool = rq.stepTool;
     plan.bakeTool = rq.bakeTool;
     plan.slurm = rq.slurm;
     if (!plan.slurm.envScript.empty()) plan.slurm.envScript = fs::absolute(plan.slurm.envScript);
@@ -319,7 +320,7 @@ std::string jobScript(const Plan& plan, const Shot& shot, const Stage& stage) {
     s += "# It runs one step of " + plan.planFile().string() + (stage.array ? "; the array task id is the step index" : "") +
          ": the step's command, its retries, its log and state file are in the plan.\n";
     if (!plan.slurm.envScript.empty()) s += ". " + shellQuote(plan.slurm.envScript.string()) + "\n";
-    s += "exec " + shellQuote(plan.hairsrTool.string()) + " farm exec " + shellQuote(plan.jobDir.string()) + " " +
+    s += "exec " + shellQuote(plan.stepTool.string()) + " " + shellQuote(plan.jobDir.string()) + " " +
          shellQuote(shot.name) + " " + shellQuote(stage.name) + " " +
          (stage.array ? std::string("\"${SLURM_ARRAY_TASK_ID:-0}\"") : std::string("0")) + "\n";
     return s;
@@ -347,7 +348,7 @@ std::string planToJson(const Plan& p) {
               {"threads_per_task", p.threadsPerTask},
               {"local_jobs", p.localJobs},
               {"method", p.method},
-              {"tools", {{"hairsr", p.hairsrTool.string()}, {"bake", p.bakeTool.string()}}},
+              {"tools", {{"hairsr", p.hairsrTool.string()}, {"bake", p.bakeTool.string()}, {"step", p.stepTool.string()}}},
               {"slurm", slurmJson(p.slurm)},
               {"shots", shots}};
     return j.dump(2) + "\n";
@@ -380,6 +381,7 @@ Plan loadPlan(const fs::path& jobDir) {
     const json& tools = j.at("tools");
     p.hairsrTool = r.get<std::string>(tools, "hairsr", "tools.");
     p.bakeTool = r.get<std::string>(tools, "bake", "tools.");
+    p.stepTool = r.get<std::string>(tools, "step", "tools.");
     const json& sl = j.at("slurm");
     p.slurm.partition = r.get<std::string>(sl, "partition", "slurm.");
     p.slurm.account = r.get<std::string>(sl, "account", "slurm.");

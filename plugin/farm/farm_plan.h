@@ -51,6 +51,7 @@ struct PlanRequest {
     std::filesystem::path outputDir;            ///< SHOT.abc here; empty: the scene's output,
                                                 ///< else the job folder
     std::filesystem::path hairsrTool, bakeTool; ///< executables the steps run (absolute)
+    std::filesystem::path stepTool;             ///< hairsr-farm-step, what runs a step (absolute)
     Backend backend = Backend::Slurm;
     SlurmSettings slurm;
 };
@@ -91,7 +92,7 @@ struct Plan {
     Backend backend = Backend::Slurm;
     int chunkFrames = 0, retries = 1, threadsPerTask = 1, localJobs = 1;
     std::string method;
-    std::filesystem::path hairsrTool, bakeTool;
+    std::filesystem::path hairsrTool, bakeTool, stepTool;
     SlurmSettings slurm;
     std::vector<Shot> shots;
 
@@ -124,7 +125,7 @@ std::string describePlan(const Plan& plan);
 /// lines and lines starting with '#' are skipped.
 std::vector<std::filesystem::path> readShotList(const std::filesystem::path& file);
 
-/// The body of the sbatch script that runs the steps of `stage` (exec of `hairsr farm exec`,
+/// The body of the sbatch script that runs the steps of `stage` (exec of hairsr-farm-step,
 /// every word quoted for the shell).
 std::string jobScript(const Plan& plan, const Shot& shot, const Stage& stage);
 

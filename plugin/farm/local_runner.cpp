@@ -162,8 +162,8 @@ LocalRunSummary runLocal(const Plan& plan, int jobs, const std::function<void(co
                 continue;
             }
             if (r == 0 || running >= jobs) continue;
-            const std::vector<std::string> argv = {plan.hairsrTool.string(), "farm", "exec", plan.jobDir.string(),
-                                                   n.shot->name, n.stage->name, std::to_string(n.step->index)};
+            const std::vector<std::string> argv = {plan.stepTool.string(), plan.jobDir.string(), n.shot->name,
+                                                   n.stage->name, std::to_string(n.step->index)};
             fs::create_directories(n.step->log.parent_path());
             n.child = ChildProcess::start(argv, n.step->log);
             n.state = Node::Running;

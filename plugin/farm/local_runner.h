@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Runs a farm plan on this machine: the same steps as on Slurm (`hairsr farm exec` per step,
+// Runs a farm plan on this machine: the same steps as on Slurm (hairsr-farm-step per step,
 // so retries, logs and state files are the same), as processes, at most `jobs` at once, each
 // when the stages it waits for are done. No scheduler of its own beyond that order.
 #pragma once

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// One step of a farm plan, run where the scheduler put it (`hairsr farm exec`, what every
-// job script runs) or by the local runner: the step's command up to 1 + retries times, each
+// One step of a farm plan, run where the scheduler put it (hairsr-farm-step, what every job
+// script runs) or by the local runner: the step's command up to 1 + retries times, each
 // attempt appended to the step's log, its state kept in the step's state file.
 #pragma once
 

@@ -26,6 +26,7 @@ namespace fs = std::filesystem;
 inline fs::path binDir() { return fs::path(HAIRSR_BINARY_DIR) / "bin"; }
 inline std::string hairsrBin() { return (binDir() / "hairsr").string(); }
 inline std::string bakeBin() { return (binDir() / "hairsr-bake").string(); }
+inline std::string stepBin() { return (binDir() / "hairsr-farm-step").string(); }
 inline fs::path exampleDir() { return fs::path(HAIRSR_SOURCE_DIR) / "examples" / "01_head_shake"; }
 
 /// A scratch folder per test under the build tree (removed at the end unless the test failed,

@@ -13,6 +13,7 @@
 #include "core/base/error.h"
 #include "plugin/farm/farm_plan.h"
 #include "plugin/farm/farm_status.h"
+#include "plugin/farm/local_runner.h"
 #include "plugin/farm/slurm.h"
 #include "tests/plugin/farm/farm_test_util.h"
 
@@ -30,6 +31,7 @@ PlanRequest request(const std::vector<fs::path>& scenes, const fs::path& jobDir,
     rq.jobDir = jobDir;
     rq.hairsrTool = test::hairsrBin();
     rq.bakeTool = test::bakeBin();
+    rq.stepTool = test::stepBin();
     return rq;
 }
 
@@ -129,12 +131,12 @@ TEST(FarmPlan, JobScriptsQuoteEveryPathAndRunTheStepOfTheirArrayTask) {
     FarmDir dir("scratch_farm");
     const fs::path odd = dir / "it's $HOME here";
     fs::create_directories(odd);
-    const fs::path echoTool = odd / "fake hairsr";
+    const fs::path echoTool = odd / "fake step";
     std::ofstream(echoTool) << "#!/bin/sh\nfor a in \"$@\"; do printf '%s\\n' \"$a\"; done\n";
     ::chmod(echoTool.c_str(), 0755);
     const fs::path a = test::writeShot(dir.path, "a", 4, 20);
     PlanRequest rq = request({a}, odd / "job", 2);
-    rq.hairsrTool = echoTool;
+    rq.stepTool = echoTool;
     const Plan p = buildPlan(rq);
     writeJobFolder(p);
     const Shot& s = p.shots[0];
@@ -144,7 +146,7 @@ TEST(FarmPlan, JobScriptsQuoteEveryPathAndRunTheStepOfTheirArrayTask) {
     const Captured c = runCaptured({"/bin/sh", script.string()}, 10);
     unsetenv("SLURM_ARRAY_TASK_ID");
     ASSERT_TRUE(c.status.ok()) << c.err;
-    EXPECT_EQ(c.out, "farm\nexec\n" + p.jobDir.string() + "\na\nchunk\n1\n");
+    EXPECT_EQ(c.out, p.jobDir.string() + "\na\nchunk\n1\n");
     // The sbatch command: array of the steps asked for, afterok dependency, the settings.
     Plan q = p;
     q.slurm.partition = "gpu";
@@ -292,6 +294,52 @@ TEST(FarmLocal, RetriesReportsTheFailedChunkResumesOnlyWhatIsMissingAndMergesExa
                        "none"});
     ASSERT_TRUE(c.status.ok()) << c.err;
     test::expectSameCache(dir / "out" / "a.abc", dir / "whole.abc", {3, 6});
+}
+
+TEST(FarmLocal, RunsAnyStageListInDependencyOrder) {
+    // A per-shot stage added to the plan (as a set-up cache would be) needs nothing from the
+    // runner: chunks wait for both guides and prepare, the merge for the chunks.
+    FarmDir dir("scratch_farm");
+    const fs::path a = test::writeShot(dir.path, "a", 6, 20);
+    Plan p = buildPlan(request({a}, dir / "job", 2));
+    Shot& s = p.shots[0];
+    Stage prepare;
+    prepare.name = "prepare";
+    Step ps = s.stages[0].steps[0];
+    ps.stage = "prepare";
+    ps.output = s.dir / "setup.bin";
+    ps.log = p.jobDir / "logs" / "a.prepare.000.log";
+    ps.state = p.jobDir / "state" / "a.prepare.000.json";
+    prepare.steps.push_back(ps);
+    s.stages.insert(s.stages.begin() + 1, prepare);
+    s.stages[2].after = {"guides", "prepare"};
+    const fs::path order = dir / "ORDER";
+    for (Stage& st : s.stages)
+        for (Step& x : st.steps)
+            x.argv = {"/bin/sh", "-c", "echo \"$0\" >> \"$1\"; sleep 0.2; : > \"$2\"", x.id(), order.string(),
+                      x.output.string()};
+    writeJobFolder(p);
+    std::vector<std::string> events;
+    const LocalRunSummary sum =
+        runLocal(p, 3, [&](const LocalEvent& e) { if (e.kind == LocalEvent::Done) events.push_back(e.step->id()); });
+    ASSERT_TRUE(sum.ok()) << test::slurp(order);
+    EXPECT_EQ(sum.done, 6);
+    std::istringstream in(test::slurp(order));
+    std::vector<std::string> ran;
+    for (std::string l; std::getline(in, l);) ran.push_back(l);
+    ASSERT_EQ(ran.size(), 6u);
+    auto pos = [&](const std::string& id) { return std::find(ran.begin(), ran.end(), id) - ran.begin(); };
+    for (int i = 0; i < 3; ++i) {
+        const std::string c = "a/chunk/" + std::to_string(i);
+        EXPECT_GT(pos(c), pos("a/guides/0"));
+        EXPECT_GT(pos(c), pos("a/prepare/0"));
+        EXPECT_LT(pos(c), pos("a/merge/0"));
+    }
+    EXPECT_EQ(ran.back(), "a/merge/0");
+    // Run again: everything is reused.
+    const LocalRunSummary again = runLocal(p, 3, {});
+    EXPECT_EQ(again.reused, 6);
+    EXPECT_EQ(again.done, 0);
 }
 
 TEST(FarmLocal, CancelStopsALocalRun) {
