@@ -116,9 +116,7 @@ int runHere(const Plan& plan, int jobs, CliProgress& progress) {
     return 0;
 }
 
-int runSubmit(const SubmitArgs& a, const GlobalOptions& g) {
-    CliProgress progress(parseProgressMode(g.progress), g.quiet);
-    progress.installSignalHandlers();
+int submitBody(const SubmitArgs& a, CliProgress& progress) {
     PlanRequest rq;
     for (const auto& s : a.scenes) rq.scenes.push_back(s);
     if (!a.shotsFile.empty())
@@ -161,7 +159,6 @@ int runSubmit(const SubmitArgs& a, const GlobalOptions& g) {
         else std::fputs(describePlan(plan).c_str(), stdout);
         if (plan.backend == Backend::Slurm && !a.json)
             for (const Shot& s : plan.shots) {
-                std::string last;
                 for (const Stage& st : s.stages) {
                     std::vector<int> all;
                     for (const Step& x : st.steps) all.push_back(x.index);
@@ -259,8 +256,7 @@ int runStatus(const JobArgs& a, const GlobalOptions& g) {
     return 0;
 }
 
-int runCancel(const JobArgs& a, const GlobalOptions& g) {
-    CliProgress progress(parseProgressMode(g.progress), g.quiet);
+int cancelBody(const JobArgs& a, CliProgress& progress) {
     const Plan plan = loadPlan(a.jobDir);
     const auto stopped = cancelJob(plan);
     if (stopped.empty()) progress.info("farm cancel: nothing of " + plan.jobDir.string() + " is queued or running");
@@ -272,9 +268,7 @@ int runCancel(const JobArgs& a, const GlobalOptions& g) {
     return 0;
 }
 
-int runResume(const JobArgs& a, const GlobalOptions& g) {
-    CliProgress progress(parseProgressMode(g.progress), g.quiet);
-    progress.installSignalHandlers();
+int resumeBody(const JobArgs& a, CliProgress& progress) {
     const Plan plan = loadPlan(a.jobDir);
     const JobStatus js = jobStatus(plan);
     if (!js.schedulerError.empty())
@@ -306,6 +300,27 @@ int runResume(const JobArgs& a, const GlobalOptions& g) {
     progress.finish(true, plan.jobDir.string());
     return 0;
 }
+
+/// Runs `body` with a progress channel that ends with a `done` event in JSON mode, also when
+/// the command fails (hosts such as the Blender add-on wait for it).
+template <typename Args, typename Body>
+int withProgress(const Args& a, const GlobalOptions& g, Body body) {
+    CliProgress progress(parseProgressMode(g.progress), g.quiet);
+    progress.installSignalHandlers();
+    try {
+        return body(a, progress);
+    } catch (const Cancelled&) {
+        progress.finish(false, "", "cancelled");
+        throw;
+    } catch (const Error& e) {
+        progress.finish(false, "", e.what());
+        throw;
+    }
+}
+
+int runSubmit(const SubmitArgs& a, const GlobalOptions& g) { return withProgress(a, g, submitBody); }
+int runCancel(const JobArgs& a, const GlobalOptions& g) { return withProgress(a, g, cancelBody); }
+int runResume(const JobArgs& a, const GlobalOptions& g) { return withProgress(a, g, resumeBody); }
 
 }  // namespace
 
