@@ -4,7 +4,7 @@
 hairsr_module(hairsr_io_alembic
   SOURCES murmur3.cpp hdf5_util.cpp abc_archive.cpp curve_cache_writer.cpp curve_cache_reader.cpp
           curve_cache_copy.cpp ogawa_file.cpp ogawa_archive.cpp ogawa_curves.cpp curve_cache_common.cpp
-          abc_version.cpp
+          abc_version.cpp cache_merge.cpp
   PUBLIC_LIBS hairsr_strand
   PRIVATE_LIBS HDF5::HDF5)
 target_compile_definitions(hairsr_io_alembic PRIVATE HAIRSR_VERSION="${PROJECT_VERSION}")

@@ -36,6 +36,8 @@ void registerBench(CLI::App& app, GlobalOptions& g);
 void registerCompare(CLI::App& app, GlobalOptions& g);
 void registerExportNpy(CLI::App& app, GlobalOptions& g);
 void registerImportNpy(CLI::App& app, GlobalOptions& g);
+void registerMerge(CLI::App& app, GlobalOptions& g);
+void registerFarm(CLI::App& app, GlobalOptions& g);
 
 /// Adds --threads, --progress, -q, -v to a (sub)command.
 void addCommonOptions(CLI::App& cmd, GlobalOptions& g);

@@ -26,6 +26,8 @@ int main(int argc, char** argv) {
     registerCompare(app, g);
     registerExportNpy(app, g);
     registerImportNpy(app, g);
+    registerMerge(app, g);
+    registerFarm(app, g);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
