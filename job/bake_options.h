@@ -21,9 +21,6 @@ struct FrameRange {
     bool contains(int f) const { return f >= first && f <= last; }
 };
 
-/// Frame numbers a scene or an option may use: |frame| <= kMaxFrameNumber.
-constexpr int kMaxFrameNumber = 10000000;
-
 /// Parses "A-B" (inclusive) or "A", each an integer within +-kMaxFrameNumber (negative frames as
 /// "-5--2" or "-5"), A <= B. UsageError naming `option` otherwise ("--frames 5-3: the first
 /// frame comes after the last").
