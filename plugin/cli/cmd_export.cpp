@@ -117,7 +117,8 @@ int runExportNpy(const ExportArgs& a, const GlobalOptions& g) {
     if (!a.frames.empty()) {
         std::pair<int, int> r;
         try {
-            r = parseFrameRange(a.frames);
+            const FrameRange fr = parseFrameRange(a.frames);
+            r = {fr.first, fr.last};
         } catch (const std::invalid_argument& e) {
             throw ValueError(e.what());
         }
