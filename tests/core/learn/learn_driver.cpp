@@ -11,12 +11,15 @@
 // weights), `sensitivity SCENE EPS MOTIONS` (how much of the dense simulation is
 // predictable at all) and `velocity IN.h5 OUT.h5 FRAMES` (a data set with the LR field's
 // frame-to-frame change as extra static channels).
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <algorithm>
 #include <map>
 #include <random>
+
+#include <tbb/global_control.h>
 
 #include "core/base/error.h"
 #include "core/learn/evaluate.h"
@@ -553,8 +556,59 @@ static int runOracle(int scenes, int denseCount, int substeps, int K) {
     return 0;
 }
 
+/// `cost DENSE THREADS FRAMES MODEL...`: per-frame cost of the SR stage and of the post-process
+/// at DENSE strands (a benchmark groom of the in-range family, 16 samples per strand), on
+/// THREADS threads (TBB and LibTorch), for each model and for `field`: the guides are simulated
+/// (guides only, at most 1000), then every method makes FRAMES frames; prints the median ms of upres, SR and
+/// post-process, and each SR stage's one-off set-up.
+static int runCost(int dense, int threads, int frames, const std::vector<std::string>& models) {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+    ProceduralOptions o;
+    o.denseStrands = uint32_t(dense);
+    o.frames = frames + 1;
+    ProceduralSceneSpec spec = sampleSceneSpec(DataSplit::Bench, MotionRange::InRange, 0, 1, o);
+    spec.guideRatio = std::min(0.1, 1000.0 / dense);  // at most 1000 guides (the cost is the dense strands')
+    PreparedScene p = prepareProceduralScene(spec);
+    std::vector<std::vector<Vec3f>> guides;
+    runSimulation(p.scene.desc, p.groom.guides, &p.colliders, p.scene.desc.frameStart, p.scene.desc.frameEnd,
+                  [&](int, const std::vector<Vec3f>& x, const std::vector<Vec3f>&) { guides.push_back(x); });
+    std::printf("%zu dense strands, %zu guides, %d frames, %d threads\n", p.groom.upres->denseCount(),
+                p.groom.upres->guides().count(), int(guides.size()), threads);
+    std::printf("| method | set-up ms | upres ms | SR ms | post-process ms |\n|---|---|---|---|---|\n");
+    auto median = [](std::vector<double> v) { std::sort(v.begin(), v.end()); return v.empty() ? 0.0 : v[v.size() / 2]; };
+    std::vector<std::string> all = models;
+    all.push_back("field");
+    for (const std::string& m : all) {
+        SuperResolve sr;
+        double setupMs = 0;
+        const bool isField = m == "field";
+        if (!isField) {
+            auto model = std::make_shared<SrModel>(SrModel::load(m));
+            const auto t0 = std::chrono::steady_clock::now();
+            sr = makeSrStage(model, *p.groom.upres, srStageOptions(p.scene.desc, threads));
+            setupMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+        }
+        DenseFrames df(p.scene.desc, p.groom, &p.colliders, isField ? Method::Field : Method::Sr, sr);
+        std::vector<double> up, srMs, post;
+        for (size_t f = 1; f < guides.size(); ++f) {
+            DenseFrameStats st;
+            df.make(p.scene.desc.frameStart + int(f), guides[f], &st, nullptr, &guides[f - 1]);
+            up.push_back(st.upresMs);
+            srMs.push_back(st.srMs);
+            post.push_back(st.postMs);
+        }
+        std::printf("| %s | %.0f | %.1f | %.1f | %.1f |\n", isField ? "field" : std::filesystem::path(m).stem().c_str(),
+                    setupMs, median(up), median(srMs), median(post));
+        std::fflush(stdout);
+    }
+    return 0;
+}
+
 int main(int argc, char** argv) {
     using namespace hairsr::cli;
+    if (argc > 4 && std::string(argv[1]) == "cost")
+        return runCost(std::atoi(argv[2]), std::atoi(argv[3]), std::atoi(argv[4]),
+                       std::vector<std::string>(argv + 5, argv + argc));
     if (argc > 5 && std::string(argv[1]) == "oracle")
         return runOracle(std::atoi(argv[2]), std::atoi(argv[3]), std::atoi(argv[4]), std::atoi(argv[5]));
     if (argc > 3 && std::string(argv[1]) == "smooth") return runSmooth(std::atoi(argv[2]), std::atoi(argv[3]));
