@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <optional>
 #include <utility>
 
@@ -16,6 +17,7 @@
 #include "core/collide/collider_set.h"
 #include "core/pipeline/colliders.h"
 #include "core/pipeline/dense_frames.h"
+#include "core/pipeline/groom_checks.h"
 #include "core/pipeline/groom_setup.h"
 #include "core/pipeline/simulate.h"
 #include "core/sr/sr_stage.h"
@@ -45,6 +47,29 @@ void keepFrameBuffersOnTheHeap() {
     }();
     (void)once;
 #endif
+}
+
+/// Frames whose post-process shortfall gets a warning line of its own; the rest are counted in
+/// the closing warning and listed in BakeStats::shortfalls.
+constexpr size_t kShortfallWarnings = 10;
+
+/// One line for a frame whose post-process did not converge, depths in scene units and mm.
+std::string describeShortfall(const PostProcessShortfall& s, double margin, double mmPerUnit) {
+    char buf[320];
+    if (s.samplesInside == 0) {
+        std::snprintf(buf, sizeof buf,
+                      "frame %d: every sample is outside the colliders' margin, lengths given up by up to %.3g%%",
+                      s.frame, 100.0 * s.maxLengthError);
+    } else {
+        const double below = margin - s.minSignedDistance;  // depth below the margin
+        const double inside = std::max(0.0, -s.minSignedDistance);
+        std::snprintf(buf, sizeof buf,
+                      "frame %d: %zu sample(s) left closer than the collision margin, the deepest %.3g scene units "
+                      "(%.3g mm) below it and %.3g mm inside the collider; worst segment length error %.3g%%",
+                      s.frame, s.samplesInside, below, below * mmPerUnit, inside * mmPerUnit,
+                      100.0 * s.maxLengthError);
+    }
+    return buf;
 }
 
 std::vector<int32_t> curvePoints(const StrandSet& s) {
@@ -88,8 +113,13 @@ BakeJob::BakeJob(const SceneDesc& scene, const BakePlan& plan, Progress* progres
     m.setup.loadMs = msSince(t0);
 
     t0 = std::chrono::steady_clock::now();
-    m.colliders = buildColliders(m.data.desc, m.data.colliderMeshes, progress);
+    m.colliders = buildColliders(m.data.desc, m.data.colliderMeshes, progress,
+                                 hairSegmentScale(m.data.groom));
     m.setup.collidersMs = msSince(t0);
+    // A groom made elsewhere: say what the bake would otherwise handle silently.
+    if (progress)
+        for (const GroomFinding& f : checkGroom(m.data.groom, m.data.desc, m.colliders))
+            progress->warn(describeFinding(f, m.data.desc.groom.path.string()));
 
     if (fromGuides) {
         t0 = std::chrono::steady_clock::now();
@@ -189,6 +219,8 @@ BakeStats BakeJob::run(FrameSink& sink, Progress* progress) {
         // the first frame the guides have): the frame before a chunk is made but not written.
         const int start = fr.first > m.guides->firstFrame() ? fr.first - 1 : fr.first;
         const float fps = float(m.scene.fps);
+        const double margin = m.scene.sim.collisionMargin / m.scene.metresPerUnit;
+        const double mmPerUnit = 1000.0 * m.scene.metresPerUnit;
         std::vector<Vec3f> previous;
         m.guides->run(
             start, fr.last,
@@ -203,7 +235,14 @@ BakeStats BakeJob::run(FrameSink& sink, Progress* progress) {
                     ++st.extraFrames;
                     return;
                 }
-                if (!ds.post.converged) ++st.postNotConverged;
+                if (!ds.post.converged) {
+                    ++st.postNotConverged;
+                    st.samplesInside += ds.post.samplesInside;
+                    st.shortfalls.push_back({f, ds.post.samplesInside, ds.post.minSignedDistance,
+                                             ds.post.maxLengthError});
+                    if (progress && st.shortfalls.size() <= kShortfallWarnings)
+                        progress->warn(describeShortfall(st.shortfalls.back(), margin, mmPerUnit));
+                }
                 st.postRounds += ds.post.iterations;
                 st.samplesPushed += ds.post.samplesPushed;
                 st.maxLengthError = std::max(st.maxLengthError, ds.post.maxLengthError);
@@ -225,13 +264,13 @@ BakeStats BakeJob::run(FrameSink& sink, Progress* progress) {
     st.writeMs = writer.sinkMs() + finishMs;
     st.writeWaitMs = writer.waitMs() + finishMs;
     if (st.postNotConverged && progress) {
-        char buf[320];
-        const double margin = m.scene.sim.collisionMargin / m.scene.metresPerUnit;
-        const double inside = st.minSignedDistance < 1e299 ? std::max(0.0, margin - st.minSignedDistance) : 0.0;
+        const size_t more = st.shortfalls.size() > kShortfallWarnings ? st.shortfalls.size() - kShortfallWarnings : 0;
+        char buf[400];
         std::snprintf(buf, sizeof buf,
-                      "%d frame(s) where lengths and collisions could not both be met exactly: worst segment length "
-                      "error %.3g%%, deepest sample %.3g scene units closer than the collision margin",
-                      st.postNotConverged, 100.0 * st.maxLengthError, inside);
+                      "%d frame(s) where lengths and collisions could not both be met: %zu sample(s) left closer "
+                      "than the collision margin in all, worst segment length error %.3g%%%s",
+                      st.postNotConverged, st.samplesInside, 100.0 * st.maxLengthError,
+                      more ? " (the first frames are named above, every frame in --stats)" : "");
         progress->warn(buf);
     }
     st.totalMs = msSince(t0);

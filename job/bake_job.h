@@ -62,6 +62,15 @@ struct BakeSetupStats {
     double loadMs = 0, collidersMs = 0, groomMs = 0, modelMs = 0;
 };
 
+/// What the post-process could not meet on one frame: lengths and collisions were not both
+/// met, so either samples stayed too close to (or inside) a collider or lengths gave way.
+struct PostProcessShortfall {
+    int frame = 0;
+    size_t samplesInside = 0;          ///< non-root samples left closer than the collision margin
+    double minSignedDistance = 1e300;  ///< scene units; below 0 is inside a collider
+    double maxLengthError = 0;         ///< worst |L - L0| / L0 of a segment on this frame
+};
+
 /// Times (ms) and counters of one run. Stage times of the writer are measured on its thread.
 struct BakeStats {
     int frames = 0;                    ///< frames written
@@ -78,6 +87,9 @@ struct BakeStats {
     /// Smallest signed distance of a non-root sample to the colliders after the post-process,
     /// scene units (1e300 when no collisions ran): below -margin means hair inside a collider.
     double minSignedDistance = 1e300;
+    size_t samplesInside = 0;          ///< samples left closer than the margin, summed over frames
+    /// Every frame where the post-process did not converge, in frame order.
+    std::vector<PostProcessShortfall> shortfalls;
     /// The solver's own stage times and counters (Method::Sim and guides-only runs).
     SolverStats solver;
     int framesSimulated = 0;           ///< frames stepped by the solver (Method::Sim, guides only)

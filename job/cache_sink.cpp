@@ -14,6 +14,12 @@ void CacheSink::begin(const BakeLayout& layout) {
     CurveCacheOptions o = mOptions;
     o.fps = layout.fps;
     o.firstFrame = layout.frames.first;
+    // The cache conventions of docs/formats.md: units, root uv, ids.
+    o.metresPerUnit = layout.metresPerUnit;
+    o.rootUVs = layout.rootUVs;
+    o.guideIds = layout.guideIds;
+    o.strandIds.resize(layout.curvePoints.size());
+    for (size_t s = 0; s < o.strandIds.size(); ++s) o.strandIds[s] = int32_t(s);
     mWriter = std::make_unique<CurveCacheWriter>(mOutput, layout.curvePoints, layout.widths, o);
 }
 

@@ -15,7 +15,8 @@ namespace hairsr {
 
 class CacheSink : public FrameSink {
 public:
-    /// `options`: fps and first frame are taken from the job's layout; the rest as given.
+    /// `options`: fps, first frame, metres per unit, root uv, strand and guide ids are taken
+    /// from the job's layout; the rest (format, names, description) as given.
     explicit CacheSink(std::filesystem::path output, CurveCacheOptions options = {});
     ~CacheSink() override;
 

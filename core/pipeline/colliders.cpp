@@ -9,15 +9,30 @@
 
 namespace hairsr {
 
-double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene) {
+double hairSegmentScale(const StrandSet& groom) {
+    std::vector<float> lengths;
+    lengths.reserve(groom.pointCount());
+    for (size_t s = 0; s < groom.strandCount(); ++s) {
+        const Vec3f* p = groom.positions.data() + groom.offsets[s];
+        for (uint32_t i = 1; i < groom.pointsOf(s); ++i) lengths.push_back(length(p[i] - p[i - 1]));
+    }
+    if (lengths.empty()) return 0;
+    auto mid = lengths.begin() + lengths.size() / 2;
+    std::nth_element(lengths.begin(), mid, lengths.end());
+    return double(*mid);
+}
+
+double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene, double hairScale) {
     const Vec3f e = mesh.bounds().size();
     const double extent = std::max({double(e.x), double(e.y), double(e.z)});
     const double margin = scene.sim.collisionMargin / scene.metresPerUnit;
-    return std::max(extent / 160.0, margin * 0.5);
+    double voxel = extent / 160.0;
+    if (hairScale > 0) voxel = std::max(std::min(voxel, 0.5 * hairScale), extent / 1000.0);
+    return std::max(voxel, margin * 0.5);
 }
 
 ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& meshes,
-                           Progress* progress) {
+                           Progress* progress, double hairScale) {
     ColliderSet set;
     for (size_t i = 0; i < scene.colliders.size(); ++i) {
         checkCancelled(progress);
@@ -31,7 +46,9 @@ ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& m
             case ColliderShape::Mesh: {
                 if (i >= meshes.size() || meshes[i].triangleCount() == 0)
                     throw ValueError("its mesh is empty");
-                col = makeMeshCollider(meshes[i], defaultVoxelSize(meshes[i], scene), progress);
+                col = makeMeshCollider(meshes[i],
+                                       c.voxelSize > 0 ? c.voxelSize : defaultVoxelSize(meshes[i], scene, hairScale),
+                                       progress);
                 break;
             }
             }

@@ -9,17 +9,25 @@
 #include "core/base/tri_mesh.h"
 #include "core/collide/collider_set.h"
 #include "core/scene/scene.h"
+#include "core/strand/strand_set.h"
 
 namespace hairsr {
 
-/// Voxel size (scene units) used for a mesh collider: its largest extent / 160, so that a head
-/// gets about 1.5 mm voxels; at least the scene's collision margin / 2.
-double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene);
+/// Median rest length of the groom's segments, scene units (0 for a groom without segments):
+/// the scale at which the post-process places samples.
+double hairSegmentScale(const StrandSet& groom);
 
-/// One collider per scene collider, in order. `meshes` is aligned with scene.colliders.
-/// Throws ValueError for a degenerate collider, naming it.
+/// Voxel size (scene units) of a mesh collider without "voxel_size": the mesh's largest
+/// extent / 160 (a head gets about 1.5 mm voxels), but no coarser than half the hair's segment
+/// length `hairScale` (short fur on a large body; 0 = unknown) and no finer than extent / 1000
+/// (bounds the level set's size); at least the scene's collision margin / 2.
+double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene, double hairScale = 0);
+
+/// One collider per scene collider, in order. `meshes` is aligned with scene.colliders; a mesh
+/// collider uses its "voxel_size" or defaultVoxelSize(mesh, scene, hairScale). Throws
+/// ValueError for a degenerate collider, naming it.
 ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& meshes,
-                           Progress* progress = nullptr);
+                           Progress* progress = nullptr, double hairScale = 0);
 
 /// Transforms of every collider at `frame`.
 std::vector<RigidTransform> colliderTransforms(const SceneDesc& scene, double frame);

@@ -113,4 +113,23 @@ GroomSetup prepareGroom(const SceneDesc& scene, const StrandSet& groomIn, const 
     return g;
 }
 
+ScalpReport reportScalp(const GroomSetup& setup) {
+    ScalpReport r;
+    r.triangles = setup.scalpPatch.triangleCount();
+    r.area = setup.scalp.area();
+    const StrandSet& fromFile = setup.grown ? setup.guides : setup.dense;
+    r.roots = fromFile.strandCount();
+    for (size_t s = 0; s < r.roots && s < fromFile.roots.size(); ++s) {
+        const RootBinding& b = fromFile.roots[s];
+        if (!b.bound() || fromFile.pointsOf(s) == 0) continue;
+        ++r.rootsBound;
+        const double d = distance(Vec3d(fromFile.positions[fromFile.first(s)]), setup.scalp.positionOf(b));
+        if (d > r.farthestRoot) {
+            r.farthestRoot = d;
+            r.farthestStrand = s;
+        }
+    }
+    return r;
+}
+
 }  // namespace hairsr

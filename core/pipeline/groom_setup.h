@@ -29,6 +29,20 @@ struct GroomSetup {
     std::string scalpSource;           ///< where the scalp came from, for messages
 };
 
+/// How the groom sits on its scalp: printed by `scene check` and `--stats`, so a scalp that was
+/// derived from a body mesh is seen, not only used.
+struct ScalpReport {
+    size_t triangles = 0;
+    double area = 0;               ///< scene units^2
+    size_t roots = 0;              ///< strands of the groom file (guides when dense hair was grown)
+    size_t rootsBound = 0;         ///< of those, bound to a scalp triangle
+    double farthestRoot = 0;       ///< scene units: largest distance of a groom root from its scalp point
+    size_t farthestStrand = 0;     ///< the strand with that root
+};
+
+/// The report of a prepared groom.
+ScalpReport reportScalp(const GroomSetup& setup);
+
 /// The head mesh the scalp is searched on when the scene names no scalp: the first mesh
 /// collider attached to the head (or static). Returns -1 when there is none.
 int headMeshCollider(const SceneDesc& scene);

@@ -23,6 +23,7 @@ constexpr double kMaxFps = 10000;
 struct MeshSource {
     std::filesystem::path path;   ///< OBJ, PLY, FBX, glTF, ... (through assimp)
     std::string object;           ///< object/mesh name inside the file; empty = all meshes
+    double unitScale = 1.0;       ///< file units -> scene units (a centimetre mesh in a metre scene: 0.01)
     bool empty() const { return path.empty(); }
 };
 
@@ -53,6 +54,7 @@ struct ColliderDesc {
     Vec3d center;                ///< Sphere centre, scene units (rest pose)
     Vec3d a, b;                  ///< Capsule segment ends, scene units (rest pose)
     double radius = 0;           ///< Sphere / capsule radius, scene units
+    double voxelSize = 0;        ///< Mesh: level-set voxel edge, scene units; 0 = automatic
     ColliderAttach attach = ColliderAttach::Head;
     RigidMotion motion;          ///< for Own
 };

@@ -106,12 +106,14 @@ Vec3d placeAbovePlane(const Vec3d& parent, const Vec3d& p, const Vec3d& q, const
 /// that convergence needs no second sweep of signed-distance queries.
 struct StrandPass {
     size_t pushed = 0;
+    size_t inside = 0;  ///< samples left with a signed distance below `margin - tolerance`
     double minDistance = 1e300;
     double maxLengthError = 0;
 };
 
 /// One strand: follow-the-leader, with collision handling per particle when `sdf` is given.
-StrandPass projectStrand(Vec3f* pts, const float* rest, uint32_t n, const SignedDistance* sdf, double margin) {
+StrandPass projectStrand(Vec3f* pts, const float* rest, uint32_t n, const SignedDistance* sdf, double margin,
+                         double tolerance) {
     StrandPass out;
     if (n < 2) return out;
     Vec3d parent(pts[0]);
@@ -143,6 +145,7 @@ StrandPass projectStrand(Vec3f* pts, const float* rest, uint32_t n, const Signed
             }
             if (!known) d = (*sdf)(Vec3d(Vec3f(p)), nullptr);
             out.minDistance = std::min(out.minDistance, d);
+            if (d < margin - tolerance) ++out.inside;
         }
         if (len > 0) prevDir = normalizedOr(p - parent, prevDir);
         pts[i] = Vec3f(p);
@@ -201,7 +204,7 @@ void lengthProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>
     checkLayout(positions, offsets, &restLengths, "length projection");
     forStrands(offsets.size() - 1, [&](size_t s) {
         (void)projectStrand(positions.data() + offsets[s], restLengths.data() + offsets[s],
-                            offsets[s + 1] - offsets[s], nullptr, 0);
+                            offsets[s + 1] - offsets[s], nullptr, 0, 0);
     });
 }
 
@@ -258,16 +261,24 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
     if (!rep.lengthsRun && !rep.collisionsRun) return rep;
     const SignedDistance* query = rep.collisionsRun ? sdf : nullptr;
 
-    auto minDistance = [&]() {
+    // The state left behind: smallest signed distance and samples still too close.
+    auto measureDistances = [&]() {
         return tbb::parallel_reduce(
-            tbb::blocked_range<size_t>(0, n, 64), 1e300,
-            [&](const tbb::blocked_range<size_t>& r, double m) {
+            tbb::blocked_range<size_t>(0, n, 64), StrandPass{},
+            [&](const tbb::blocked_range<size_t>& r, StrandPass acc) {
                 for (size_t s = r.begin(); s != r.end(); ++s)
-                    for (uint32_t i = offsets[s] + 1; i < offsets[s + 1]; ++i)
-                        m = std::min(m, (*query)(Vec3d(positions[i]), nullptr));
-                return m;
+                    for (uint32_t i = offsets[s] + 1; i < offsets[s + 1]; ++i) {
+                        const double d = (*query)(Vec3d(positions[i]), nullptr);
+                        acc.minDistance = std::min(acc.minDistance, d);
+                        if (d < options.margin - options.collisionTolerance) ++acc.inside;
+                    }
+                return acc;
             },
-            [](double a, double b) { return std::min(a, b); });
+            [](StrandPass a, const StrandPass& b) {
+                a.minDistance = std::min(a.minDistance, b.minDistance);
+                a.inside += b.inside;
+                return a;
+            });
     };
     auto lengthsHold = [&](double err) { return err <= options.lengthTolerance; };
 
@@ -284,8 +295,10 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
                     const size_t s = order.empty() ? k : order[k];
                     StrandPass one = projectStrand(positions.data() + offsets[s],
                                                    rep.lengthsRun ? restLengths.data() + offsets[s] : nullptr,
-                                                   offsets[s + 1] - offsets[s], query, options.margin);
+                                                   offsets[s + 1] - offsets[s], query, options.margin,
+                                                   options.collisionTolerance);
                     acc.pushed += one.pushed;
+                    acc.inside += one.inside;
                     acc.minDistance = std::min(acc.minDistance, one.minDistance);
                     acc.maxLengthError = std::max(acc.maxLengthError, one.maxLengthError);
                 }
@@ -293,6 +306,7 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
             },
             [](StrandPass a, const StrandPass& b) {
                 a.pushed += b.pushed;
+                a.inside += b.inside;
                 a.minDistance = std::min(a.minDistance, b.minDistance);
                 a.maxLengthError = std::max(a.maxLengthError, b.maxLengthError);
                 return a;
@@ -302,7 +316,10 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
         // The pass measured what it left: each sample was placed after its parent, so its
         // length and signed distance are final for this pass.
         rep.maxLengthError = rep.lengthsRun ? total.maxLengthError : 0;
-        if (query) rep.minSignedDistance = total.minDistance;
+        if (query) {
+            rep.minSignedDistance = total.minDistance;
+            rep.samplesInside = total.inside;
+        }
         bool ok = (!rep.lengthsRun || lengthsHold(rep.maxLengthError)) &&
                   (!query || rep.minSignedDistance >= options.margin - options.collisionTolerance);
         reportProgress(progress, "post-process", it + 1, options.maxIterations);
@@ -310,7 +327,9 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
     }
     if (!rep.converged && query) {
         rep.samplesPushed += collisionProjection(positions, offsets, *query, options.margin);
-        rep.minSignedDistance = minDistance();
+        const StrandPass left = measureDistances();
+        rep.minSignedDistance = left.minDistance;
+        rep.samplesInside = left.inside;
         if (rep.lengthsRun) rep.maxLengthError = maxLengthError(positions, offsets, restLengths);
     }
     return rep;

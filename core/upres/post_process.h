@@ -52,6 +52,9 @@ struct PostProcessReport {
     bool lengthsRun = false, collisionsRun = false;
     double maxLengthError = 0;      ///< max over segments of |L - L0| / L0 (absolute for L0 = 0)
     double minSignedDistance = 1e300; ///< over non-root samples, scene units (collisions run)
+    /// Non-root samples left closer than `margin - collisionTolerance` to a collider (or inside
+    /// it) when the post-process ends (collisions run); 0 when converged.
+    size_t samplesInside = 0;
     size_t samplesPushed = 0;       ///< samples moved by collision projection (all rounds)
 };
 

@@ -31,6 +31,13 @@ std::string describe(const CacheStaticAttribute& a) {
     if (a.name == "curves object" || a.name == "application" || a.name == "description" ||
         a.name == "width scope")
         return "'" + a.bytes + "'";
+    if (a.name == "metres per unit" && a.bytes.size() == sizeof(double)) {
+        double v;
+        std::memcpy(&v, a.bytes.data(), sizeof v);
+        return std::to_string(v) + " m";
+    }
+    if (a.name == "back end" && a.bytes.size() == 1)
+        return a.bytes[0] == char(CacheFormat::Ogawa) ? "'ogawa'" : "'hdf5'";
     if (a.name == "time per sample" && a.bytes.size() == sizeof(double)) {
         double v;
         std::memcpy(&v, a.bytes.data(), sizeof v);
@@ -60,6 +67,18 @@ std::vector<CacheStaticAttribute> attributesOf(const CurveCacheReader& r) {
     const std::vector<float> w = r.widths();
     add("widths", bytesOf(w.data(), w.size()));
     add("velocities stored", std::string(1, char(i.hasVelocities ? 1 : 0)));
+    add("back end", std::string(1, char(i.format)));
+    add("metres per unit", bytesOf(i.metresPerUnit));
+    const std::vector<Vec2f> uv = r.rootUVs();
+    add("uv", bytesOf(uv.data(), uv.size()));
+    for (const CurveAttributeInfo& a : i.attributes) {
+        std::string bytes = a.scope + "/" + a.pod + "/" + std::to_string(a.extent) + (a.indexed ? "/indexed" : "");
+        if (!a.indexed && (a.pod == "int32" || a.pod == "float32")) {
+            const CurveAttribute at = r.attribute(a.name);
+            bytes += at.isInt ? bytesOf(at.ints.data(), at.ints.size()) : bytesOf(at.floats.data(), at.floats.size());
+        }
+        out.push_back({"attribute " + a.name, std::move(bytes)});
+    }
     return out;
 }
 
@@ -101,11 +120,16 @@ CacheMergeResult mergeCurveCaches(const std::vector<fs::path>& paths, const fs::
             info0 = i;
             widths = r.widths();
         } else {
+            {
+            if (attrs.size() != reference.size())
+                throw ValueError(p.string() + ": its per-curve attributes differ from those of " +
+                                 paths.front().string() + "; chunks of one shot must agree");
             for (size_t k = 0; k < attrs.size(); ++k)
-                if (attrs[k].bytes != reference[k].bytes)
+                if (attrs[k].name != reference[k].name || attrs[k].bytes != reference[k].bytes)
                     throw ValueError(p.string() + ": " + attrs[k].name + " " + describe(attrs[k]) +
                                      " differs from " + paths.front().string() + " (" +
                                      describe(reference[k]) + "); chunks of one shot must agree");
+        }
         }
         const double onGrid = i.startTime / i.timePerSample - double(i.firstFrame);
         if (!(std::fabs(onGrid) < 1e-6))
@@ -149,6 +173,11 @@ CacheMergeResult mergeCurveCaches(const std::vector<fs::path>& paths, const fs::
         throw ValueError(chunks.front().path.string() + ": curves object " + cp +
                          " is not /XFORM/CURVES (the layout hairsr writes)");
     CurveCacheOptions opt;
+    {
+        // Back end, units, uv, ids and per-curve attributes as the chunks hold them.
+        CurveCacheReader r(chunks.front().path);
+        staticCacheOptions(r, opt, progress);
+    }
     opt.fps = info0.fps;
     opt.firstFrame = first;
     opt.timePerSample = info0.timePerSample;

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base/enum_names.h"
 #include "core/base/vec.h"
 #include "core/strand/strand_set.h"
 
@@ -28,6 +29,10 @@ namespace hairsr {
 enum class CacheFormat {
     Hdf5,   ///< AbcCoreHDF5 (the default everywhere)
     Ogawa,  ///< AbcCoreOgawa (what DCCs write and what Blender and Unreal read)
+};
+inline constexpr EnumName<CacheFormat> kCacheFormatNames[] = {
+    {CacheFormat::Hdf5, "hdf5", "Alembic's HDF5 back end (the default)"},
+    {CacheFormat::Ogawa, "ogawa", "Alembic's Ogawa back end (what official Blender, Maya, Houdini and Unreal read)"},
 };
 /// "hdf5" or "ogawa" (case-insensitive). Throws ValueError naming the valid names.
 CacheFormat parseCacheFormat(const std::string& name);
@@ -190,6 +195,8 @@ public:
     ~CurveCacheReader();
 
     const CurveCacheInfo& info() const;
+    /// The file this reader reads (for messages).
+    std::string fileName() const;
     /// Time of `sample` in seconds.
     double sampleTime(int sample) const;
     /// `out` [points] scene units. Throws ValueError for a sample outside [0, frames).
@@ -250,6 +257,12 @@ struct CurveCacheCopyOptions {
     std::string description;  ///< archive `_ai_Description`; empty: the input's
     std::string application = "hairsr";
 };
+
+/// Fills the static data and metadata of `reader`'s cache into writer options: back end,
+/// application, description, metres per unit, object names, root `uv`, strand and guide ids
+/// and the per-curve attributes (those the writer cannot write, not per-curve int32/float32,
+/// are left out and reported through `progress->warn`). What a copy and a merge keep.
+void staticCacheOptions(const CurveCacheReader& reader, CurveCacheOptions& options, Progress* progress = nullptr);
 
 /// Copies an animated curve cache (either back end) into a new cache frame by frame (memory
 /// bounded by about three frames), applying `options`; keeps the object names (the curves'

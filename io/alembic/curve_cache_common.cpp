@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 #include "io/alembic/ogawa_archive.h"
 #include "io/alembic/ogawa_file.h"
 
@@ -19,20 +20,14 @@ CacheFormat parseCacheFormat(const std::string& name) {
     std::string n = name;
     std::transform(n.begin(), n.end(), n.begin(),
                    [](unsigned char c) { return char(std::tolower(c)); });
-    if (n == "hdf5" || n == "hdf") return CacheFormat::Hdf5;
-    if (n == "ogawa") return CacheFormat::Ogawa;
-    throw ValueError("unknown cache format '" + name + "': expected hdf5 or ogawa");
+    if (n == "hdf") return CacheFormat::Hdf5;
+    return parseEnum(kCacheFormatNames, n, "cache format");
 }
 
-const char* cacheFormatName(CacheFormat format) {
-    return format == CacheFormat::Ogawa ? "ogawa" : "hdf5";
-}
+const char* cacheFormatName(CacheFormat format) { return enumName(kCacheFormatNames, format); }
 
 CacheFormat detectCacheFormat(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw IoError(path.string() + ": cannot open: no such file");
-    if (!std::filesystem::is_regular_file(path, ec))
-        throw IoError(path.string() + ": cannot open: not a regular file");
+    checkInputFile(path);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw IoError(path.string() + ": cannot open for reading");
     char magic[8] = {};

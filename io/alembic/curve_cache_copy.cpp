@@ -46,6 +46,39 @@ std::vector<Vec3f> resampleFrame(const std::vector<uint32_t>& offsets,
 
 }  // namespace
 
+void staticCacheOptions(const CurveCacheReader& reader, CurveCacheOptions& opt, Progress* progress) {
+    const CurveCacheInfo& info = reader.info();
+    const std::string file = reader.fileName();
+    opt.format = info.format;
+    opt.application = info.application;
+    opt.description = info.description;
+    opt.metresPerUnit = info.metresPerUnit > 0 ? info.metresPerUnit : kDefaultMetresPerUnit;
+    objectNames(info.curvesPath, opt);
+    opt.rootUVs = reader.rootUVs();
+    opt.strandIds.clear();
+    opt.guideIds.clear();
+    opt.attributes.clear();
+    for (const CurveAttributeInfo& a : info.attributes) {
+        bool ok = !a.indexed && a.scope == "uni" && (a.pod == "int32" || a.pod == "float32") &&
+                  a.extent >= 1 && a.extent <= 4;
+        if (ok) {
+            CurveAttribute at = reader.attribute(a.name);
+            if (a.name == abc::kStrandIdName && at.isInt && at.extent == 1)
+                opt.strandIds = std::move(at.ints);
+            else if (a.name == abc::kGuideIdName && at.isInt && at.extent == 1)
+                opt.guideIds = std::move(at.ints);
+            else if (a.name != abc::kStrandIdName && a.name != abc::kGuideIdName)
+                opt.attributes.push_back(std::move(at));
+            else
+                ok = false;
+        }
+        if (!ok && progress)
+            progress->warn(file + ": attribute " + a.name + " (" + a.scope + " " + a.pod + " x " +
+                           std::to_string(a.extent) + (a.indexed ? ", indexed" : "") +
+                           ") is not a per-curve int32/float32 attribute: not copied");
+    }
+}
+
 int copyCurveCache(const std::filesystem::path& in, const std::filesystem::path& out,
                    const CurveCacheCopyOptions& o, Progress* progress) {
     const std::string file = in.string();
@@ -67,36 +100,13 @@ int copyCurveCache(const std::filesystem::path& in, const std::filesystem::path&
     const int count = o.frame >= 0 ? 1 : info.frames;
 
     CurveCacheOptions opt;
+    staticCacheOptions(reader, opt, progress);
     opt.format = o.format;
     opt.application = o.application;
     opt.description = o.description.empty() ? info.description : o.description;
     opt.fps = o.fps > 0 ? o.fps : info.fps;
     opt.firstFrame = o.firstFrame ? *o.firstFrame : info.firstFrame + first;
-    opt.metresPerUnit =
-        o.metresPerUnit > 0
-            ? o.metresPerUnit
-            : (info.metresPerUnit > 0 ? info.metresPerUnit : kDefaultMetresPerUnit) / o.unitScale;
-    objectNames(info.curvesPath, opt);
-    opt.rootUVs = reader.rootUVs();
-    for (const CurveAttributeInfo& a : info.attributes) {
-        bool ok = !a.indexed && a.scope == "uni" && (a.pod == "int32" || a.pod == "float32") &&
-                  a.extent >= 1 && a.extent <= 4;
-        if (ok) {
-            CurveAttribute at = reader.attribute(a.name);
-            if (a.name == abc::kStrandIdName && at.isInt && at.extent == 1)
-                opt.strandIds = std::move(at.ints);
-            else if (a.name == abc::kGuideIdName && at.isInt && at.extent == 1)
-                opt.guideIds = std::move(at.ints);
-            else if (a.name != abc::kStrandIdName && a.name != abc::kGuideIdName)
-                opt.attributes.push_back(std::move(at));
-            else
-                ok = false;
-        }
-        if (!ok && progress)
-            progress->warn(file + ": attribute " + a.name + " (" + a.scope + " " + a.pod + " x " +
-                           std::to_string(a.extent) + (a.indexed ? ", indexed" : "") +
-                           ") is not a per-curve int32/float32 attribute: not copied");
-    }
+    opt.metresPerUnit = o.metresPerUnit > 0 ? o.metresPerUnit : opt.metresPerUnit / o.unitScale;
 
     // Offsets, and widths at every point (expanded from any scope).
     StrandSet f0 = reader.frame(first);

@@ -662,10 +662,7 @@ bool startsWithOgawa(const std::filesystem::path& path) {
 CurveCacheReader::CurveCacheReader() = default;
 
 CurveCacheReader::CurveCacheReader(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (std::filesystem::exists(path, ec) && !std::filesystem::is_directory(path, ec) &&
-        !std::filesystem::is_regular_file(path, ec))
-        throw IoError(path.string() + ": cannot open: not a regular file");
+    checkInputFile(path);  // missing, a FIFO, a device, a directory: one clear line, no blocking open
     if (startsWithOgawa(path)) {
         mOgawa = std::make_unique<OgawaCurves>(std::make_shared<const abc::ogawa::Reader>(path));
         return;
@@ -699,6 +696,8 @@ CurveCacheReader::~CurveCacheReader() {
     mImpl->geom.reset();
     mImpl->fileId.reset();
 }
+
+std::string CurveCacheReader::fileName() const { return mOgawa ? mOgawa->fileName() : mImpl->file; }
 
 const CurveCacheInfo& CurveCacheReader::info() const {
     return mOgawa ? mOgawa->info() : mImpl->info;

@@ -8,6 +8,16 @@
 
 namespace hairsr {
 
+namespace {
+
+/// File units -> scene units.
+void scaleMesh(TriMesh& m, double unitScale) {
+    if (unitScale == 1.0) return;
+    for (Vec3f& v : m.vertices) v = Vec3f(Vec3d(v) * unitScale);
+}
+
+}  // namespace
+
 SceneData loadSceneData(const SceneDesc& desc, Progress* progress) {
     SceneData d;
     d.desc = desc;
@@ -26,6 +36,7 @@ SceneData loadSceneData(const SceneDesc& desc, Progress* progress) {
     checkCancelled(progress);
     if (!desc.scalp.empty()) {
         d.scalp = readMesh(desc.scalp.path, desc.scalp.object);
+        scaleMesh(d.scalp, desc.scalp.unitScale);
         d.scalp.validate(desc.scalp.path.string());
     }
     reportProgress(progress, "load", 2, 2 + int64_t(desc.colliders.size()));
@@ -35,6 +46,7 @@ SceneData loadSceneData(const SceneDesc& desc, Progress* progress) {
         const ColliderDesc& c = desc.colliders[i];
         if (c.shape == ColliderShape::Mesh) {
             d.colliderMeshes[i] = readMesh(c.mesh.path, c.mesh.object);
+            scaleMesh(d.colliderMeshes[i], c.mesh.unitScale);
             d.colliderMeshes[i].validate(c.mesh.path.string());
         }
         reportProgress(progress, "load", 3 + int64_t(i), 2 + int64_t(desc.colliders.size()));

@@ -164,6 +164,9 @@ MeshSource readMeshSource(ObjectReader& r, const std::string& fileKey, bool requ
     MeshSource m;
     m.path = r.filePath(fileKey, required);
     m.object = r.string("object", "");
+    m.unitScale = r.number("unit_scale", 1.0);
+    if (!(m.unitScale > 0 && std::isfinite(m.unitScale)))
+        r.fail(r.keyPath("unit_scale"), "must be a positive number (file units -> scene units)");
     return m;
 }
 
@@ -228,6 +231,10 @@ ColliderDesc readCollider(const json& j, const std::string& path, const fs::path
     switch (c.shape) {
     case ColliderShape::Mesh:
         c.mesh = readMeshSource(r, "mesh", true);
+        c.voxelSize = r.number("voxel_size", 0);
+        if (r.get("voxel_size") && !(c.voxelSize > 0 && std::isfinite(c.voxelSize)))
+            r.fail(r.keyPath("voxel_size"), "must be a positive number of scene units (leave it out for the "
+                                            "automatic size)");
         break;
     case ColliderShape::Sphere:
         c.center = r.vec3("center", {}, true);
@@ -493,6 +500,7 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
     if (!s.scalp.empty()) {
         j["scalp"] = {{"mesh", relPath(s.scalp.path, base)}};
         if (!s.scalp.object.empty()) j["scalp"]["object"] = s.scalp.object;
+        if (s.scalp.unitScale != 1.0) j["scalp"]["unit_scale"] = s.scalp.unitScale;
     }
     j["groom"] = {{"file", relPath(s.groom.path, base)}, {"format", s.groom.format},
                   {"unit_scale", s.groom.unitScale}, {"samples", s.samples}};
@@ -505,6 +513,8 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
         case ColliderShape::Mesh:
             jc["mesh"] = relPath(c.mesh.path, base);
             if (!c.mesh.object.empty()) jc["object"] = c.mesh.object;
+            if (c.mesh.unitScale != 1.0) jc["unit_scale"] = c.mesh.unitScale;
+            if (c.voxelSize > 0) jc["voxel_size"] = c.voxelSize;
             break;
         case ColliderShape::Sphere:
             jc["center"] = vecJson(c.center); jc["radius"] = c.radius;

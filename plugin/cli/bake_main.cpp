@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
     app.add_option("--model", model, "SR model file, or 'default' for the shipped one (default: the scene's, else the shipped)");
     app.add_option("--guides", guides, "guide cache to read instead of simulating the guides (default: the scene's guides.cache); farm chunks of a shot share one");
     app.add_option("--preview", preview, "also write a PNG of a few frames of the dense hair");
+    addCacheFormatOption(app, rq.format);
     app.add_flag("--dry-run", rq.dryRun, "check the scene and set everything up, write nothing");
     app.add_flag("--stats", stats, "print per-stage times, counters and which stages ran on stderr");
     addCommonOptions(app, g);

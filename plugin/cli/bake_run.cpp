@@ -6,6 +6,7 @@
 
 #include "core/base/error.h"
 #include "core/base/stopwatch.h"
+#include "core/pipeline/groom_setup.h"
 #include "io/scene/scene_data.h"
 #include "io/scene/scene_file.h"
 #include "job/cache_sink.h"
@@ -42,6 +43,14 @@ BakeOutcome runBakeRequest(const BakeRequest& rq, CliProgress& progress) {
     t.add("colliders", su.collidersMs, "ms");
     if (usesGuides(plan.method)) t.add("scalp+guides", su.groomMs, "ms");
     if (plan.method == Method::Sr && !plan.guidesOnly) t.add("model", su.modelMs, "ms");
+    if (const GroomSetup* gs = job.groom()) {
+        const ScalpReport sr = reportScalp(*gs);
+        const double cm = 100.0 * desc.metresPerUnit;
+        t.add("scalp triangles", double(sr.triangles), "");
+        t.add("scalp area", sr.area * cm * cm, "cm^2");
+        t.add("roots bound to the scalp", double(sr.rootsBound), "");
+        t.add("farthest root from the scalp", sr.farthestRoot * 1000.0 * desc.metresPerUnit, "mm");
+    }
     const std::string what = plan.guidesOnly ? "guides" : std::string("strands by ") + methodName(plan.method);
     if (rq.dryRun) {
         progress.info("dry run: " + std::to_string(plan.frames.count()) + " frames of " + std::to_string(r.strands) + " " +
@@ -54,6 +63,7 @@ BakeOutcome runBakeRequest(const BakeRequest& rq, CliProgress& progress) {
     opt.description = rq.tool + (rq.methodInDescription ? std::string(" (") + methodName(plan.method) + ")" : std::string()) +
                       " of " + fs::path(rq.scene).filename().string();
     opt.curvesName = rq.curvesName;
+    opt.format = rq.format;
     CacheSink sink(r.output, opt);
     r.stats = job.run(sink, &progress);
     const BakeStats& s = r.stats;
@@ -90,6 +100,7 @@ BakeOutcome runBakeRequest(const BakeRequest& rq, CliProgress& progress) {
         t.add("frames not converged", s.postNotConverged, "");
         t.add("worst length error", 100 * s.maxLengthError, "%");
         if (s.minSignedDistance < 1e299) t.add("min signed distance", s.minSignedDistance, "units");
+        t.add("samples left inside margin", double(s.samplesInside), "");
         if (s.extraFrames) t.add("frames made for velocities", s.extraFrames, "");
     }
     r.totalMs = total.ms();
@@ -110,6 +121,12 @@ void printBakeStats(const BakeOutcome& r, const char* title) {
     for (auto& s : r.stagesRun) ran += (ran.empty() ? "" : ", ") + s;
     for (auto& s : r.stagesSkipped) skipped += (skipped.empty() ? "" : ", ") + s;
     std::fprintf(stderr, "  stages run: %s\n  stages skipped: %s\n", ran.c_str(), skipped.empty() ? "none" : skipped.c_str());
+    // Every frame the post-process could not settle: what was left inside, what length gave way.
+    for (const PostProcessShortfall& f : r.stats.shortfalls)
+        std::fprintf(stderr, "  frame %d not converged: %zu sample(s) inside the margin, min signed distance %.4g units, "
+                     "worst length error %.3g%%\n",
+                     f.frame, f.samplesInside, f.minSignedDistance < 1e299 ? f.minSignedDistance : 0.0,
+                     100.0 * f.maxLengthError);
 }
 
 }  // namespace hairsr::cli

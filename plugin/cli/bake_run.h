@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "io/alembic/curve_cache.h"
 #include "job/bake_job.h"
 #include "plugin/cli/cli_progress.h"
 #include "plugin/cli/cli_util.h"
@@ -23,6 +24,7 @@ struct BakeRequest {
     std::string tool = "hairsr-bake";    ///< for the cache's description
     std::string curvesName = "dense";    ///< the curves object of the cache
     bool methodInDescription = true;     ///< "TOOL (METHOD) of SCENE", else "TOOL of SCENE"
+    CacheFormat format = CacheFormat::Hdf5;  ///< the cache's back end (--format)
 };
 
 struct BakeOutcome {

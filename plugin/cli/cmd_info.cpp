@@ -124,6 +124,29 @@ std::string unitsText(const json& v) {
     return buf;
 }
 
+/// What the mesh's size suggests about its units, for a person matching it to a scene: a head
+/// is about 0.25 m across and a whole figure about 1.8 m.
+std::string meshUnitHint(const Box3f& b) {
+    const Vec3f e = b.empty() ? Vec3f() : b.size();
+    const double extent = std::max({double(e.x), double(e.y), double(e.z)});
+    const char* likely = extent >= 0.1 && extent <= 3      ? "metres"
+                         : extent >= 10 && extent <= 100   ? "centimetres"
+                         : extent > 100 && extent <= 300   ? "centimetres (a body) or millimetres (a head)"
+                         : extent > 300 && extent <= 3000  ? "millimetres"
+                                                           : nullptr;
+    char buf[200];
+    if (!likely) {
+        std::snprintf(buf, sizeof buf, "largest extent %g units: not the size of a head or a body in m, cm or mm",
+                      extent);
+    } else {
+        std::snprintf(buf, sizeof buf,
+                      "largest extent %g units: a head or a body in %s (set the scene's metres_per_unit or the "
+                      "mesh's unit_scale to match)",
+                      extent, likely);
+    }
+    return buf;
+}
+
 bool isAlembicByMagic(const fs::path& p) {
     return hasMagic(p, "\x89HDF\r\n\x1a\n", 8) || hasMagic(p, "Ogawa", 5);
 }
@@ -167,13 +190,16 @@ int runInfo(const std::string& file, bool asJson, const std::string& format, dou
         }
         if (isMesh) {
             TriMesh m = readMesh(path);
+            if (unitScale != 1.0)
+                for (Vec3f& v : m.vertices) v = Vec3f(Vec3d(v) * unitScale);
             Box3f b = m.bounds();
             j = {{"kind", "mesh"},
                  {"file", path.string()},
                  {"vertices", m.vertexCount()},
                  {"triangles", m.triangleCount()},
                  {"objects", listMeshObjects(path)},
-                 {"bounds", boxJson(Box3d{Vec3d(b.min), Vec3d(b.max)})}};
+                 {"bounds", boxJson(Box3d{Vec3d(b.min), Vec3d(b.max)})},
+                 {"unit_hint", meshUnitHint(b)}};
         } else {
             if (f == CurveFormat::Auto) f = detectCurveFormat(path);
             StrandSet s = readCurves(path, f, unitScale);
@@ -226,6 +252,14 @@ int runInfo(const std::string& file, bool asJson, const std::string& format, dou
         std::string names;
         for (const auto& n : j["objects"]) names += (names.empty() ? "" : ", ") + n.get<std::string>();
         std::printf("objects: %s\n", names.c_str());
+        if (j["bounds"].is_null()) return 0;
+        const auto& lo = j["bounds"]["min"];
+        const auto& hi = j["bounds"]["max"];
+        std::printf("bounds: [%g, %g, %g] .. [%g, %g, %g]\n", lo[0].get<double>(), lo[1].get<double>(),
+                    lo[2].get<double>(), hi[0].get<double>(), hi[1].get<double>(), hi[2].get<double>());
+        std::printf("size: %g x %g x %g units\nunits: %s\n", hi[0].get<double>() - lo[0].get<double>(),
+                    hi[1].get<double>() - lo[1].get<double>(), hi[2].get<double>() - lo[2].get<double>(),
+                    j["unit_hint"].get<std::string>().c_str());
     } else {
         std::printf("kind: scene\ngroom: %s\nframes: %d-%d at %g fps\ncolliders: %zu\n",
                     j["groom"].get<std::string>().c_str(), j["frames"][0].get<int>(), j["frames"][1].get<int>(),

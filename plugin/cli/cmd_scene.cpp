@@ -25,10 +25,9 @@ int runSceneCheck(const std::string& file, bool load, const GlobalOptions& g) {
         for (auto& m : missing) all += (all.empty() ? "" : "; ") + m;
         throw IoError(file + ": missing files: " + all);
     }
-    std::printf("%s: ", file.c_str());
     if (!load) {
-        std::printf("ok (keys and files; scene version %d, frames %d-%d at %g fps, %zu colliders)\n", kSceneVersion,
-                    s.frameStart, s.frameEnd, s.fps, s.colliders.size());
+        std::printf("%s: ok (keys and files; scene version %d, frames %d-%d at %g fps, %zu colliders)\n",
+                    file.c_str(), kSceneVersion, s.frameStart, s.frameEnd, s.fps, s.colliders.size());
         return 0;
     }
     CliProgress progress(parseProgressMode(g.progress), g.quiet);
@@ -43,14 +42,23 @@ int runSceneCheck(const std::string& file, bool load, const GlobalOptions& g) {
     } catch (const UsageError& e) {
         throw ValueError(e.what());
     }
-    std::printf("ok (scene version %d, frames %d-%d at %g fps, %zu colliders, groom %zu strands, method %s",
-                kSceneVersion, s.frameStart, s.frameEnd, s.fps, s.colliders.size(), job->data().groom.strandCount(),
+    // Printed only once everything passed: a failed check writes one error line and nothing else.
+    std::printf("%s: ok (scene version %d, frames %d-%d at %g fps, %zu colliders, groom %zu strands, method %s",
+                file.c_str(), kSceneVersion, s.frameStart, s.frameEnd, s.fps, s.colliders.size(), job->data().groom.strandCount(),
                 methodName(job->plan().method));
     if (const GroomSetup* gs = job->groom())
-        std::printf(", %zu guides, %zu dense strands, scalp %zu triangles from %s", gs->guides.strandCount(),
-                    gs->dense.strandCount(), gs->scalpPatch.triangleCount(), gs->scalpSource.c_str());
+        std::printf(", %zu guides, %zu dense strands", gs->guides.strandCount(), gs->dense.strandCount());
     if (job->plan().method == Method::Sr) std::printf(", model %s", job->plan().model.string().c_str());
     std::printf(")\n");
+    if (const GroomSetup* gs = job->groom()) {
+        // The scalp, derived or given: what the hair grows from.
+        const ScalpReport r = reportScalp(*gs);
+        const double cm = 100.0 * s.metresPerUnit, mm = 1000.0 * s.metresPerUnit;
+        std::printf("  scalp: %zu triangles, %.4g cm^2, from %s\n", r.triangles, r.area * cm * cm,
+                    gs->scalpSource.c_str());
+        std::printf("  roots: %zu of %zu bound to the scalp, the farthest %.3g mm from it (strand %zu)\n",
+                    r.rootsBound, r.roots, r.farthestRoot * mm, r.farthestStrand);
+    }
     return 0;
 }
 

@@ -62,6 +62,7 @@ void registerSim(CLI::App& app, GlobalOptions& g) {
     addFramesOption(*cmd, a->rq.options.frames,
                     "frames to write, A-B (inclusive) or A; simulation always starts at the scene's first frame");
     cmd->add_flag("--guides", a->guides, "simulate only the guides (the groom's own, or those chosen from a dense groom)");
+    addCacheFormatOption(*cmd, a->rq.format);
     cmd->add_flag("--stats", a->stats, "print per-stage times and counters on stderr");
     addCommonOptions(*cmd, g);
     cmd->callback([a, &g] { g.run = [a, &g] { return runSim(*a, g); }; });

@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/scene/enums.h"
+#include "io/alembic/curve_cache.h"
 #include "job/bake_options.h"
 
 namespace hairsr::cli {
@@ -46,6 +47,8 @@ void addCommonOptions(CLI::App& cmd, GlobalOptions& g);
 CLI::Option* addMethodOption(CLI::App& cmd, std::optional<Method>& method, const std::string& help);
 /// Adds `--frames A-B` (parseFrameRange; a bad range is a usage error).
 CLI::Option* addFramesOption(CLI::App& cmd, std::optional<FrameRange>& frames, const std::string& help);
+/// Adds `--format hdf5|ogawa` (the cache's Alembic back end; kCacheFormatNames).
+CLI::Option* addCacheFormatOption(CLI::App& cmd, CacheFormat& format);
 /// "sim, interp, ... or sr" with one line per method, for --help.
 std::string methodHelp();
 

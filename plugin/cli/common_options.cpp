@@ -54,4 +54,21 @@ CLI::Option* addFramesOption(CLI::App& cmd, std::optional<FrameRange>& frames, c
         ->type_name("A-B");
 }
 
+CLI::Option* addCacheFormatOption(CLI::App& cmd, CacheFormat& format) {
+    std::string help = "the cache's Alembic back end:";
+    for (const auto& f : kCacheFormatNames) help += std::string(" ") + f.name + " (" + f.help + ")";
+    return cmd
+        .add_option_function<std::string>(
+            "--format",
+            [&format](const std::string& name) {
+                try {
+                    format = parseEnum(kCacheFormatNames, name, "--format");
+                } catch (const ValueError& e) {
+                    throw CLI::ValidationError(e.what());
+                }
+            },
+            help)
+        ->type_name("FORMAT");
+}
+
 }  // namespace hairsr::cli

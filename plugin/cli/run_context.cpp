@@ -22,7 +22,8 @@ std::unique_ptr<RunContext> openScene(const std::string& sceneFile, const Global
     progress.stageDone("load", sw.ms() / 1000);
     if (withColliders) {
         sw.restart();
-        ctx->colliders = buildColliders(ctx->data.desc, ctx->data.colliderMeshes, &progress);
+        ctx->colliders = buildColliders(ctx->data.desc, ctx->data.colliderMeshes, &progress,
+                                        hairSegmentScale(ctx->data.groom));
         ctx->stats.add("colliders", sw.ms(), "ms");
         progress.stageDone("colliders", sw.ms() / 1000);
     }

@@ -57,33 +57,6 @@ std::string threeDigits(int i) {
     return buf;
 }
 
-/// The chunks' scene: the user's scene with "guides": {"cache": GUIDES} and every relative
-/// path made absolute (the copy lives in the job folder). Kept byte-for-byte otherwise, so
-/// the chunks bake exactly what a whole bake of the user's scene does. The name stays the
-/// user's file name (the bake's cache description names it).
-std::string bakeSceneText(const fs::path& scene, const fs::path& guides) {
-    json j;
-    try {
-        j = json::parse(readFile(scene));
-    } catch (const json::exception& e) {
-        throw SceneError(scene.string() + ": " + e.what());
-    }
-    const fs::path base = scene.parent_path();
-    auto absolutize = [&](json& obj, const char* key) {
-        if (!obj.is_object() || !obj.contains(key) || !obj[key].is_string()) return;
-        fs::path p(obj[key].get<std::string>());
-        if (p.is_relative()) obj[key] = (base / p).lexically_normal().string();
-    };
-    if (j.contains("groom")) absolutize(j["groom"], "file");
-    if (j.contains("scalp")) absolutize(j["scalp"], "mesh");
-    if (j.contains("upres")) absolutize(j["upres"], "model");
-    if (j.contains("colliders") && j["colliders"].is_array())
-        for (json& c : j["colliders"]) absolutize(c, "mesh");
-    j.erase("output");
-    j["guides"] = {{"cache", guides.string()}};
-    return j.dump(2) + "\n";
-}
-
 json slurmJson(const SlurmSettings& s) {
     return {{"partition", s.partition}, {"account", s.account}, {"time", s.time}, {"mem", s.mem},
             {"sbatch_args", s.sbatchArgs}, {"env_script", s.envScript.string()}};
@@ -261,7 +234,6 @@ Plan buildPlan(const PlanRequest& rq) {
 
         if (desc.guideCache.empty()) {
             shot.guides = shot.dir / "guides.abc";
-            shot.bakeScene = shot.dir / scenes[i].filename();
             Stage g;
             g.name = "guides";
             Step s = makeStep("guides", 0, shot.first, shot.last, shot.guides);
@@ -272,7 +244,6 @@ Plan buildPlan(const PlanRequest& rq) {
         } else {
             // The scene brings its own guide cache (a DCC's): nothing to simulate.
             shot.guides = desc.guideCache;
-            shot.bakeScene = shot.scene;
         }
 
         Stage chunks;
@@ -284,9 +255,11 @@ Plan buildPlan(const PlanRequest& rq) {
         for (int a = shot.first; a <= shot.last; a += plan.chunkFrames, ++index) {
             const int b = std::min(shot.last, a + plan.chunkFrames - 1);
             Step s = makeStep("chunk", index, a, b, shot.dir / "chunks" / ("chunk-" + threeDigits(index) + ".abc"));
-            s.argv = {plan.bakeTool.string(), shot.bakeScene.string(), "--frames",
-                      std::to_string(a) + "-" + std::to_string(b), "-o", s.output.string(), "--threads", threads,
-                      "--progress", "json"};
+            // Every chunk reads the shot's one guide cache (hairsr-bake --guides): its frames are
+            // bit-identical to the same frames of a whole bake (tests/job, tests/plugin/farm).
+            s.argv = {plan.bakeTool.string(), shot.scene.string(), "--frames",
+                      std::to_string(a) + "-" + std::to_string(b), "--guides", shot.guides.string(), "-o",
+                      s.output.string(), "--threads", threads, "--progress", "json"};
             if (!plan.method.empty()) {
                 s.argv.push_back("--method");
                 s.argv.push_back(plan.method);
@@ -335,7 +308,7 @@ std::string planToJson(const Plan& p) {
             for (const Step& x : st.steps) steps.push_back(stepJson(x));
             stages.push_back({{"name", st.name}, {"after", st.after}, {"array", st.array}, {"steps", steps}});
         }
-        shots.push_back({{"name", s.name}, {"scene", s.scene.string()}, {"bake_scene", s.bakeScene.string()},
+        shots.push_back({{"name", s.name}, {"scene", s.scene.string()},
                          {"guides", s.guides.string()}, {"output", s.output.string()}, {"dir", s.dir.string()},
                          {"frames", {s.first, s.last}}, {"stages", stages}});
     }
@@ -394,7 +367,6 @@ Plan loadPlan(const fs::path& jobDir) {
         s.name = r.get<std::string>(js, "name", "shots[].");
         const std::string w = "shots[" + s.name + "].";
         s.scene = r.get<std::string>(js, "scene", w);
-        s.bakeScene = r.get<std::string>(js, "bake_scene", w);
         s.guides = r.get<std::string>(js, "guides", w);
         s.output = r.get<std::string>(js, "output", w);
         s.dir = r.get<std::string>(js, "dir", w);
@@ -444,7 +416,6 @@ void writeJobFolder(const Plan& plan) {
         if (!fs::is_directory(s.output.parent_path()))
             fs::create_directories(s.output.parent_path(), ec);
         if (ec) throw IoError(s.output.string() + ": cannot create the output folder: " + ec.message());
-        if (s.stage("guides")) writeFileAtomic(s.bakeScene, bakeSceneText(s.scene, s.guides));
         if (plan.backend == Backend::Slurm)
             for (const Stage& st : s.stages) {
                 const fs::path script = plan.scriptFile(s, st);

@@ -76,7 +76,6 @@ struct Stage {
 struct Shot {
     std::string name;                    ///< [A-Za-z0-9._-], unique in a plan
     std::filesystem::path scene;         ///< the user's scene
-    std::filesystem::path bakeScene;     ///< the scene the chunks bake (reads the guide cache)
     std::filesystem::path guides;        ///< the guide cache
     std::filesystem::path output;        ///< the merged cache
     std::filesystem::path dir;           ///< job folder / shots / name

@@ -121,6 +121,26 @@ TEST(PostProcess, EvenWithOneRoundEverySampleEndsOutside) {
     for (size_t i = 1; i < p.positions.size(); ++i)
         ASSERT_GE(head(Vec3d(p.positions[i]), nullptr), opt.margin - 1e-6);
     EXPECT_EQ(rep.iterations, 1);
+    EXPECT_EQ(rep.samplesInside, 0u);  // lengths gave way, every sample is outside
+}
+
+TEST(PostProcess, SamplesThatCannotLeaveAreCountedAndTheirDepthReported) {
+    // A collider that fills all space: nothing can be pushed out, and the report must say so
+    // (every non-root sample, 1 unit deep) instead of claiming the hair is outside.
+    Polylines p = randomPolylines(12, 5, 9);
+    SignedDistance everywhere = [](const Vec3d&, Vec3d* n) {
+        if (n) *n = Vec3d(0, 0, 1);
+        return -1.0;
+    };
+    PostProcessOptions opt;
+    opt.margin = 0.01;
+    const PostProcessReport rep = postProcess(p.positions, p.offsets, p.rest, &everywhere, opt);
+    EXPECT_FALSE(rep.converged);
+    EXPECT_EQ(rep.samplesInside, p.positions.size() - 12);
+    EXPECT_EQ(rep.minSignedDistance, -1.0);
+    // A collider far away leaves nothing inside.
+    SignedDistance far = testgeo::SphereSdf{{100, 0, 0}, 1};
+    EXPECT_EQ(postProcess(p.positions, p.offsets, p.rest, &far, opt).samplesInside, 0u);
 }
 
 TEST(PostProcess, StagesAreSkippedWhenNotNeeded) {

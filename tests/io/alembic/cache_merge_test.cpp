@@ -193,7 +193,8 @@ TEST(CacheMerge, RefusesChunksThatDisagree) {
     for (auto& a : cacheStaticAttributes(dir / "a.abc")) names.push_back(a.name);
     EXPECT_EQ(names, (std::vector<std::string>{"curves object", "application", "description",
                                                 "time per sample", "nVertices", "curve type", "wrap",
-                                                "basis", "width scope", "widths", "velocities stored"}));
+                                                "basis", "width scope", "widths", "velocities stored", "back end",
+                                                "metres per unit", "uv"}));
 }
 
 TEST(CacheMerge, RefusesToOverwriteAChunkAndStopsOnCancel) {

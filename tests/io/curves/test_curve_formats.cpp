@@ -54,7 +54,6 @@ void expectError(F&& fn, std::initializer_list<std::string> parts) {
 
 TEST_F(CurveFormats, SintelGroomReadsAs228StrandsOf32Points) {
     const auto dir = test::sintelDir();
-    if (dir.empty()) GTEST_SKIP() << "shared/data/sintel_lite not found (set HAIRSR_SHARED_DATA)";
     const auto file = dir / "sintel_hair.tfx";
     EXPECT_EQ(detectCurveFormat(file), CurveFormat::TressFx);
     CurveReadInfo info;

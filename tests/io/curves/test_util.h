@@ -76,17 +76,7 @@ inline StrandSet randomStrands(std::mt19937& rng, size_t strands, uint32_t minPt
     return s;
 }
 
-/// The shared Sintel groom directory, or empty when it is not there. Looked for in
-/// $HAIRSR_SHARED_DATA/sintel_lite, <source>/shared/data/sintel_lite and
-/// <source>/../shared/data/sintel_lite.
-inline fs::path sintelDir() {
-    std::vector<fs::path> candidates;
-    if (const char* env = std::getenv("HAIRSR_SHARED_DATA")) candidates.push_back(fs::path(env) / "sintel_lite");
-    candidates.push_back(fs::path(HAIRSR_SOURCE_DIR) / "shared" / "data" / "sintel_lite");
-    candidates.push_back(fs::path(HAIRSR_SOURCE_DIR).parent_path() / "shared" / "data" / "sintel_lite");
-    for (const fs::path& c : candidates)
-        if (fs::exists(c / "sintel_hair.tfx")) return c;
-    return {};
-}
+/// The Sintel groom and bust shipped with examples/02_sintel (see its NOTICE.md).
+inline fs::path sintelDir() { return fs::path(HAIRSR_SOURCE_DIR) / "examples" / "02_sintel"; }
 
 }  // namespace hairsr::test

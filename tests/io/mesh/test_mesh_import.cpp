@@ -39,7 +39,6 @@ bool has(const std::string& s, const std::string& part) { return s.find(part) !=
 
 TEST_F(MeshImport, SintelHead) {
     const auto dir = test::sintelDir();
-    if (dir.empty()) GTEST_SKIP() << "shared/data/sintel_lite not found (set HAIRSR_SHARED_DATA)";
     const auto file = dir / "sintel.obj";
     TriMesh m = readMesh(file);
     EXPECT_EQ(m.triangleCount(), 5952u);

@@ -1,2 +1,2 @@
-hairsr_test(test_scene_file SOURCES test_scene_file.cpp LIBS hairsr_io_scene)
+hairsr_test(test_scene_file SOURCES test_scene_file.cpp LIBS hairsr_io_scene_data)
 hairsr_test(test_scene_hardening SOURCES test_scene_hardening.cpp LIBS hairsr_io_scene)

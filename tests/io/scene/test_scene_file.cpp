@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <unistd.h>
 
 #include "core/base/error.h"
+#include "io/scene/scene_data.h"
 #include "io/scene/scene_file.h"
 
 using namespace hairsr;
@@ -110,6 +112,49 @@ TEST(SceneFile, UpresFieldModeDefaultsToDisplacementAndRoundTrips) {
     s = parseScene(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"upres":{"field":"rotation"}})", "/scenes/a.json");
     EXPECT_EQ(s.upres.field, GiMode::Rotation);
     EXPECT_EQ(parseScene(sceneToJson(s, "/scenes"), "/scenes/a.json").upres.field, GiMode::Rotation);
+}
+
+TEST(SceneFile, MeshColliderVoxelSizeIsOptionalPositiveAndRoundTrips) {
+    const std::string head = R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"colliders":[)";
+    SceneDesc s = parseScene(head + R"({"type":"mesh","mesh":"b.obj","voxel_size":0.002}]})", "/s/a.json");
+    EXPECT_DOUBLE_EQ(s.colliders[0].voxelSize, 0.002);
+    EXPECT_DOUBLE_EQ(parseScene(sceneToJson(s, "/s"), "/s/a.json").colliders[0].voxelSize, 0.002);
+    EXPECT_EQ(parseScene(head + R"({"type":"mesh","mesh":"b.obj"}]})", "/s/a.json").colliders[0].voxelSize, 0.0);
+    for (const char* bad : {"0", "-1", "1e999"}) {
+        const std::string m = messageOf(head + R"({"type":"mesh","mesh":"b.obj","voxel_size":)" + bad + "}]}");
+        EXPECT_NE(m.find("colliders[0].voxel_size"), std::string::npos) << bad << ": " << m;
+    }
+    // Only mesh colliders have voxels.
+    const std::string m = messageOf(head + R"({"type":"sphere","center":[0,0,0],"radius":1,"voxel_size":1}]})");
+    EXPECT_NE(m.find("colliders[0].voxel_size: unknown key"), std::string::npos) << m;
+}
+
+TEST(SceneFile, EveryMeshHasItsOwnUnitScale) {
+    // A centimetre body in a metre scene: the scalp and the collider meshes scale on load.
+    const fs::path dir = fs::temp_directory_path() / ("hairsr_scene_units_" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    std::ofstream(dir / "tri.obj") << "v 0 0 0\nv 100 0 0\nv 0 100 0\nv 0 0 100\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    std::ofstream(dir / "g.obj") << "v 0 1 0\nv 0 1.1 0\nl 1 2\n";
+    const std::string text = R"({"hairsr_scene":1,"groom":{"file":"g.obj"},
+        "scalp":{"mesh":"tri.obj","unit_scale":0.01},
+        "colliders":[{"type":"mesh","mesh":"tri.obj","unit_scale":0.01},{"type":"mesh","mesh":"tri.obj"}]})";
+    const SceneDesc s = parseScene(text, dir / "scene.json");
+    EXPECT_DOUBLE_EQ(s.scalp.unitScale, 0.01);
+    EXPECT_DOUBLE_EQ(s.colliders[0].mesh.unitScale, 0.01);
+    EXPECT_DOUBLE_EQ(s.colliders[1].mesh.unitScale, 1.0);
+    const SceneDesc t = parseScene(sceneToJson(s, dir), dir / "scene.json");
+    EXPECT_DOUBLE_EQ(t.scalp.unitScale, 0.01);
+    EXPECT_DOUBLE_EQ(t.colliders[0].mesh.unitScale, 0.01);
+    const SceneData d = loadSceneData(s);
+    EXPECT_FLOAT_EQ(d.scalp.bounds().size().x, 1.0f);
+    EXPECT_FLOAT_EQ(d.colliderMeshes[0].bounds().size().y, 1.0f);
+    EXPECT_FLOAT_EQ(d.colliderMeshes[1].bounds().size().y, 100.0f);
+    for (const char* bad : {"0", "-2", "\"cm\""}) {
+        const std::string m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"scalp":{"mesh":"a.obj","unit_scale":)" +
+                                        std::string(bad) + "}}");
+        EXPECT_NE(m.find("scalp.unit_scale"), std::string::npos) << bad << ": " << m;
+    }
+    fs::remove_all(dir);
 }
 
 TEST(SceneFile, VersionAndRequiredFields) {

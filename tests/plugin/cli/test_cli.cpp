@@ -252,6 +252,53 @@ TEST_F(CliTest, BakeUsageErrorsAreFoundBeforeAnySetUpAndExit2) {
     EXPECT_EQ(abcFiles(), 1u);  // only the groom copy
 }
 
+TEST_F(CliTest, ABakesCacheCarriesUnitsUvIdsAndWidthsInEitherBackEnd) {
+    fs::path s = scene(R"({"hairsr_scene": 1, "metres_per_unit": 0.5, "frames": {"start": 1, "end": 3, "fps": 24},
+        "scalp": {"mesh": )" + ex("scalp.obj") + R"(},
+        "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8},
+        "upres": {"guide_ratio": 0.05}})");
+    const fs::path hdf = mDir / "dense.abc", oga = mDir / "dense_ogawa.abc";
+    const std::string bake = bakeBin() + " " + s.string() + " --method field --progress none --threads 1";
+    Result r = run(bake + " -o " + hdf.string());
+    ASSERT_EQ(r.code, 0) << r.err;
+    r = run(bake + " -o " + oga.string() + " --format ogawa");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(run(bake + " -o " + oga.string() + " --format fbx").code, 2);
+    hairsr::CurveCacheReader a(hdf), b(oga);
+    EXPECT_EQ(a.info().format, hairsr::CacheFormat::Hdf5);
+    EXPECT_EQ(b.info().format, hairsr::CacheFormat::Ogawa);
+    const size_t curves = a.info().nVertices.size();
+    ASSERT_EQ(curves, 3000u);
+    for (const hairsr::CurveCacheReader* c : {&a, &b}) {
+        EXPECT_DOUBLE_EQ(c->info().metresPerUnit, 0.5);
+        const std::vector<hairsr::Vec2f> uv = c->rootUVs();
+        ASSERT_EQ(uv.size(), curves);
+        for (const auto& u : uv) {
+            EXPECT_GE(u.x, 0.f);
+            EXPECT_LE(u.x, 1.f);
+        }
+        const std::vector<int32_t> ids = c->strandIds(), guides = c->guideIds();
+        ASSERT_EQ(ids.size(), curves);
+        ASSERT_EQ(guides.size(), curves);
+        size_t guideCount = 0;
+        for (size_t i = 0; i < curves; ++i) {
+            EXPECT_EQ(ids[i], int32_t(i));
+            guideCount += guides[i] >= 0;
+        }
+        EXPECT_EQ(guideCount, 150u);  // guide_ratio 0.05 of 3000
+        EXPECT_EQ(c->widths().size(), c->info().pointCount());
+    }
+    std::vector<hairsr::Vec3f> pa, pb;
+    for (int f = 0; f < 3; ++f) {
+        a.readPositions(f, pa);
+        b.readPositions(f, pb);
+        EXPECT_EQ(pa, pb) << f;
+        a.readVelocities(f, pa);
+        b.readVelocities(f, pb);
+        EXPECT_EQ(pa, pb) << f;
+    }
+}
+
 TEST_F(CliTest, ABakedChunkEqualsTheSameFramesOfTheWholeBakeInEveryProperty) {
     fs::path s = scene(R"({"hairsr_scene": 1, "frames": {"start": 1, "end": 6, "fps": 24},
         "scalp": {"mesh": )" + ex("scalp.obj") + R"(},

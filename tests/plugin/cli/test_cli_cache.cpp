@@ -217,11 +217,28 @@ TEST_F(CliCache, AnOgawaGroomWorksInInfoConvertAndAScene) {
     hairsr::StrandSet s = hairsr::readCurves(mDir / "sintel.hair");
     EXPECT_EQ(s.strandCount(), 228u);
     EXPECT_EQ(s.pointCount(), 228u * 32u);
+    // The full simulation needs no scalp: scene check runs the bake's set-up on the groom alone.
     std::ofstream(mDir / "scene.json") << R"({"hairsr_scene": 1, "metres_per_unit": 0.01,
-        "groom": {"file": "sintel_groom.bin"}})";
+        "groom": {"file": "sintel_groom.bin"}, "upres": {"method": "sim"}})";
     r = run(hairsrBin() + " scene check " + q(mDir / "scene.json"));
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_NE(r.out.find("groom 228 strands"), std::string::npos) << r.out;
+}
+
+TEST_F(CliCache, InfoOnAMeshGivesItsBoundsAndAUnitHint) {
+    const fs::path head = fs::path(HAIRSR_SOURCE_DIR) / "examples/01_head_shake/head.obj";
+    Result r = run(hairsrBin() + " info " + q(head));
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("kind: mesh"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("bounds: ["), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("a head or a body in metres"), std::string::npos) << r.out;
+    // The same head in millimetres, and a 0.01 scale that makes it a doll's head.
+    r = run(hairsrBin() + " info " + q(head) + " --unit-scale 1000");
+    EXPECT_NE(r.out.find("millimetres"), std::string::npos) << r.out;
+    r = run(hairsrBin() + " info " + q(head) + " --unit-scale 0.01 --json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.out.find("\"unit_hint\": \"largest extent"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("not the size of a head"), std::string::npos) << r.out;
 }
 
 TEST_F(CliCache, CompareSaysWhatDiffers) {

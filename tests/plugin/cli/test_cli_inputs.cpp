@@ -46,6 +46,7 @@ std::string q(const fs::path& p) { return "'" + p.string() + "'"; }
 std::string hairsr() { return std::string(HAIRSR_BIN_DIR) + "/hairsr"; }
 fs::path data(const std::string& f) { return fs::path(HAIRSR_TEST_DATA) / f; }
 fs::path exampleScene() { return fs::path(HAIRSR_SOURCE_DIR) / "examples/01_head_shake/scene.json"; }
+fs::path sintelGroom() { return fs::path(HAIRSR_SOURCE_DIR) / "examples/02_sintel/sintel_hair.tfx"; }
 
 class CliInputs : public ::testing::Test {
 protected:
@@ -109,7 +110,7 @@ TEST_F(CliInputs, CorruptedSintelCacheGivesOneError) {
     EXPECT_TRUE(leftovers({"bad.abc"}).empty());
 
     // The same made afresh with today's writer: never a crash, at most one error line.
-    const fs::path tfx = data("sintel_lite/sintel_hair.tfx");
+    const fs::path tfx = sintelGroom();
     const uint64_t tfxHash = hashOf(tfx);
     const fs::path fresh = mDir / "fresh.abc";
     ASSERT_EQ(run(hairsr() + " convert " + q(tfx) + " -o " + q(fresh) + " -q").code, 0);
@@ -128,7 +129,7 @@ TEST_F(CliInputs, FileSizeLimitGivesOneErrorAndNoCrashAtExit) {
     // EFBIG from the kernel (RLIMIT_FSIZE, with SIGXFSZ ignored so that write() fails instead
     // of killing the process) at several points of the file. HDF5 1.10 crashed at exit
     // (H5_term_library) on the file whose close had failed.
-    const fs::path tfx = data("sintel_lite/sintel_hair.tfx");
+    const fs::path tfx = sintelGroom();
     const uint64_t tfxHash = hashOf(tfx);
     for (int kb : {8, 64, 150}) {
         const fs::path out = mDir / "s.abc";
@@ -182,7 +183,7 @@ void setWords(const fs::path& file, const char* group, const char* attr, std::ve
 }
 
 TEST_F(CliInputs, SampleCountOf2To31IsRefusedQuickly) {
-    const fs::path tfx = data("sintel_lite/sintel_hair.tfx");
+    const fs::path tfx = sintelGroom();
     const fs::path cache = mDir / "c.abc";
     ASSERT_EQ(run(hairsr() + " convert " + q(tfx) + " -o " + q(cache) + " -q").code, 0);
     const char* geom = "/ABC/hair/dense/.prop/.geom";
@@ -219,7 +220,7 @@ TEST_F(CliInputs, FifoSymlinkLoopAndUnreadableFileAreNamed) {
     expectOneLineError(run(hairsr() + " info " + q(a)), a, "symbolic links");
 
     const fs::path locked = mDir / "locked.hair";
-    fs::copy_file(data("sintel_lite/sintel_hair.tfx"), locked);
+    fs::copy_file(sintelGroom(), locked);
     ASSERT_EQ(::chmod(locked.c_str(), 0), 0);
     // root reads every file: take away the capabilities that let it (it keeps uid 0).
     const std::string asUser = ::geteuid() == 0 ? "setpriv --bounding-set -dac_override,-dac_read_search " : "";
@@ -255,6 +256,61 @@ TEST_F(CliInputs, HostileScenesGiveShortErrorsNamingTheKey) {
     EXPECT_LT(r.err.size(), 400u);
 }
 
+TEST_F(CliInputs, SceneCheckRejectsWhatTheBakeWouldRejectBeforeAnyFrame) {
+    // Three scenes that once passed `scene check` and then failed in the bake: a closed sphere
+    // as the scalp, a groom of 1-point strands, a body mesh on which no scalp can be found.
+    // Each must fail the check with one line, and the bake must fail the same way before it
+    // writes anything.
+    const fs::path example = fs::path(HAIRSR_SOURCE_DIR) / "examples/01_head_shake";
+    const fs::path ball = mDir / "ball.obj";  // a closed octahedron, 0.1 m across
+    std::ofstream(ball) << "v 0.05 0 0\nv -0.05 0 0\nv 0 0.05 0\nv 0 -0.05 0\nv 0 0 0.05\nv 0 0 -0.05\n"
+                           "f 1 3 5\nf 3 2 5\nf 2 4 5\nf 4 1 5\nf 3 1 6\nf 2 3 6\nf 4 2 6\nf 1 4 6\n";
+    const fs::path dots = mDir / "dots.hair";  // cyHair: 50 strands of one point each
+    {
+        std::ofstream o(dots, std::ios::binary);
+        const uint32_t strands = 50, points = 50, flags = 2 /*points*/, defaultSegments = 0;
+        o.write("HAIR", 4);
+        for (uint32_t v : {strands, points, flags, defaultSegments}) o.write(reinterpret_cast<const char*>(&v), 4);
+        const float style[5] = {0.001f, 1, 0, 0, 0};
+        o.write(reinterpret_cast<const char*>(style), sizeof style);
+        o.write(std::string(88, '\0').data(), 88);
+        for (uint32_t i = 0; i < points; ++i) {
+            const float p[3] = {0.01f * float(i % 10), 0.1f, 0.01f * float(i / 10)};
+            o.write(reinterpret_cast<const char*>(p), sizeof p);
+        }
+    }
+    auto scene = [&](const std::string& name, const std::string& body) {
+        const fs::path f = mDir / name;
+        std::ofstream(f) << R"({"hairsr_scene": 1, "frames": {"start": 1, "end": 3, "fps": 24}, )" << body << "}";
+        return f;
+    };
+    const std::vector<std::pair<fs::path, std::string>> cases = {
+        {scene("sphere_scalp.json", R"("scalp": {"mesh": ")" + ball.string() + R"("}, "groom": {"file": ")" +
+                                        (example / "groom.hair").string() + R"("})"),
+         "scalp"},
+        {scene("dots.json", R"("scalp": {"mesh": ")" + (example / "scalp.obj").string() +
+                                R"("}, "groom": {"file": ")" + dots.string() + R"("})"),
+         "point"},
+        {scene("no_scalp.json", R"("groom": {"file": ")" + (example / "groom.hair").string() +
+                                    R"("}, "colliders": [{"name": "body", "type": "mesh", "mesh": ")" +
+                                    ball.string() + R"("}])"),
+         "scalp"},
+    };
+    for (const auto& [file, says] : cases) {
+        Result r = run(hairsr() + " scene check " + q(file) + " -q");
+        EXPECT_EQ(r.code, 1) << file << ": " << r.err;
+        EXPECT_EQ(r.out, "") << file;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << file << ": " << r.err;
+        EXPECT_NE(r.err.find(says), std::string::npos) << file << ": " << r.err;
+        EXPECT_EQ(r.err.find("internal error"), std::string::npos) << r.err;
+        const fs::path out = mDir / (file.stem().string() + ".abc");
+        Result b = run(std::string(HAIRSR_BIN_DIR) + "/hairsr-bake " + q(file) + " -o " + q(out) + " -q");
+        EXPECT_EQ(b.code, 1) << file << ": " << b.err;
+        EXPECT_NE(b.err.find(says), std::string::npos) << file << ": " << b.err;
+        EXPECT_FALSE(fs::exists(out)) << file;
+    }
+}
+
 TEST_F(CliInputs, KilledRunsTemporaryIsCleanedByTheNextRun) {
     const fs::path out = mDir / "g.abc";
     const std::string cmd = hairsr() + " sim " + q(exampleScene()) + " --guides -o " + q(out) + " -q";
@@ -279,7 +335,7 @@ TEST_F(CliInputs, KilledRunsTemporaryIsCleanedByTheNextRun) {
     ASSERT_TRUE(fs::exists(temp));
     EXPECT_FALSE(fs::exists(out));
     // The next run for the same target removes it.
-    Result r = run(hairsr() + " convert " + q(data("sintel_lite/sintel_hair.tfx")) + " -o " + q(out) + " -q");
+    Result r = run(hairsr() + " convert " + q(sintelGroom()) + " -o " + q(out) + " -q");
     EXPECT_EQ(r.code, 0) << r.err;
     EXPECT_FALSE(fs::exists(temp));
     EXPECT_EQ(leftovers({"g.abc"}), std::vector<std::string>());

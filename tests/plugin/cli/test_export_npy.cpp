@@ -153,12 +153,13 @@ TEST_F(ExportNpyTest, PositionsAreTheCacheFloatsInFramePointOrder) {
 }
 
 TEST_F(ExportNpyTest, FrameRangeAndNoWidths) {
+    // hairsr's writer always writes widths (docs/formats.md): given none, every point gets the
+    // default hair width, and the export carries it.
     const fs::path cache = makeCache(5, false);
-    fs::create_directories(mDir / "npy");
-    std::ofstream(mDir / "npy" / "widths.npy") << "stale";
     const Result r = run("export-npy " + cache.string() + " -o " + (mDir / "npy").string() + " --frames 7-8 -q", mDir);
     ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_FALSE(fs::exists(mDir / "npy" / "widths.npy"));  // a stale one would not match
+    ASSERT_TRUE(fs::exists(mDir / "npy" / "widths.npy"));
+    EXPECT_EQ(CurveCacheReader(cache).widths(), std::vector<float>(9, float(hairsr::kDefaultHairWidthMetres)));
     const Npy pos = readNpy(mDir / "npy" / "positions.npy");
     EXPECT_NE(pos.dict.find("'shape': (2, 9, 3)"), std::string::npos) << pos.dict;
     CurveCacheReader reader(cache);
@@ -167,7 +168,18 @@ TEST_F(ExportNpyTest, FrameRangeAndNoWidths) {
     EXPECT_EQ(std::memcmp(pos.data.data(), p.data(), 9 * sizeof(Vec3f)), 0);
     const std::string meta = slurp(mDir / "npy" / "meta.json");
     EXPECT_NE(meta.find("\"first_frame\": 7"), std::string::npos) << meta;
-    EXPECT_NE(meta.find("\"has_widths\": false"), std::string::npos) << meta;
+    EXPECT_NE(meta.find("\"has_widths\": true"), std::string::npos) << meta;
+
+    // A cache from another writer may have no widths (this one was written by Alembic): a stale
+    // widths.npy in the folder is removed, since it would not match.
+    const fs::path foreign = fs::path(HAIRSR_TEST_DATA) / "alembic" / "ref_hairsr_sintel_ogawa.abc";
+    ASSERT_TRUE(CurveCacheReader(foreign).widths().empty());
+    fs::create_directories(mDir / "npy3");
+    std::ofstream(mDir / "npy3" / "widths.npy") << "stale";
+    const Result f = run("export-npy " + foreign.string() + " -o " + (mDir / "npy3").string() + " -q", mDir);
+    ASSERT_EQ(f.code, 0) << f.err;
+    EXPECT_FALSE(fs::exists(mDir / "npy3" / "widths.npy"));
+    EXPECT_NE(slurp(mDir / "npy3" / "meta.json").find("\"has_widths\": false"), std::string::npos);
 
     const Result bad = run("export-npy " + cache.string() + " -o " + (mDir / "npy2").string() + " --frames 8-12", mDir);
     EXPECT_EQ(bad.code, 1);

@@ -64,7 +64,7 @@ TEST(FarmPlan, ChunksEveryShotIntoStagesThatWaitForEachOther) {
                                         "--threads", "1", "--progress", "json"}));
     const std::vector<std::string>& bake = chunks[1].argv;
     EXPECT_EQ(bake[0], test::bakeBin());
-    EXPECT_EQ(bake[1], s.bakeScene.string());
+    EXPECT_EQ(bake[1], a.string());  // the user's scene, baked as it is
     EXPECT_EQ(bake[2], "--frames");
     EXPECT_EQ(bake[3], "5-8");
     EXPECT_EQ(bake.back(), "interp");
@@ -80,11 +80,10 @@ TEST(FarmPlan, ChunksEveryShotIntoStagesThatWaitForEachOther) {
     const Plan q = loadPlan(dir / "job");
     EXPECT_EQ(planToJson(q), planToJson(p));
     EXPECT_EQ(q.retries, 2);
-    // The chunks' scene reads the guide cache and keeps everything else, paths made absolute.
-    const std::string bakeScene = test::slurp(s.bakeScene);
-    EXPECT_NE(bakeScene.find("\"cache\": \"" + s.guides.string() + "\""), std::string::npos) << bakeScene;
-    EXPECT_NE(bakeScene.find((dir / "a" / ".." / "groom_small.hair").lexically_normal().string()), std::string::npos)
-        << bakeScene;
+    // Every chunk reads the shot's one guide cache.
+    const auto g = std::find(bake.begin(), bake.end(), "--guides");
+    ASSERT_NE(g, bake.end());
+    EXPECT_EQ(*(g + 1), s.guides.string());
     EXPECT_THROW(writeJobFolder(p), IoError);  // never into an existing folder
 }
 
@@ -99,7 +98,11 @@ TEST(FarmPlan, ASceneWithItsOwnGuideCacheNeedsNoGuideStage) {
     EXPECT_EQ(s.stage("guides"), nullptr);
     ASSERT_NE(s.stage("chunk"), nullptr);
     EXPECT_TRUE(s.stage("chunk")->after.empty());
-    EXPECT_EQ(s.bakeScene, a);  // baked as it is
+    const std::vector<std::string>& bake = s.stage("chunk")->steps[0].argv;
+    EXPECT_EQ(bake[1], a.string());  // baked as it is, reading the scene's own guide cache
+    const auto g = std::find(bake.begin(), bake.end(), "--guides");
+    ASSERT_NE(g, bake.end());
+    EXPECT_EQ(*(g + 1), (dir / "a" / "dcc_guides.abc").string());
     EXPECT_EQ(s.guides, dir / "a" / "dcc_guides.abc");
 }
 
