@@ -3,8 +3,13 @@
 // collisions (none, analytic sphere + capsule, OpenVDB mesh level set) and hair-hair
 // interaction. Prints a Markdown table of medians over repeats; asserts nothing.
 //
-//   hairsr_bench_sim [--strands 1000,10000,100000] [--samples 32] [--frames 3] [--repeats 3]
-//                    [--threads 0]
+//   hairsr_bench_sim [--strands 1000,10000,100000] [--substeps 1,4,16] [--samples 32]
+//                    [--frames 3] [--repeats 3] [--threads 0] [--constraint-iterations N]
+//                    [--collisions none,sphere,mesh] [--hair-hair off,on]
+//
+// Besides ms per frame and the per-stage milliseconds it prints the shape stage and the whole
+// frame in nanoseconds per point and substep (wall time x threads is not taken: these are the
+// wall times the solver reports, divided by points x substeps).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -56,6 +61,21 @@ double median(std::vector<double> v) {
     return v.empty() ? 0 : v[v.size() / 2];
 }
 
+std::vector<std::string> parseWords(const char* s) {
+    std::vector<std::string> out;
+    std::stringstream ss(s);
+    std::string item;
+    while (std::getline(ss, item, ',')) out.push_back(item);
+    return out;
+}
+
+std::string loadAverage() {
+    std::ifstream f("/proc/loadavg");
+    std::string a, b, c;
+    if (!(f >> a >> b >> c)) return "unknown";
+    return a + " " + b + " " + c;
+}
+
 std::string cpuModel() {
     std::ifstream f("/proc/cpuinfo");
     std::string line;
@@ -70,10 +90,13 @@ int main(int argc, char** argv) {
     std::vector<int> strandCounts = {1000, 10000, 100000};
     std::vector<int> substepCounts = {1, 4, 16};
     int samples = 32, frames = 3, repeats = 3, threads = 0, projection = -1;
+    std::vector<int> collisionKinds = {0, 1, 2};
+    std::vector<int> hairHairModes = {0, 1};
     if (argc == 2 && (!std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h"))) {
         std::printf("usage: hairsr_bench_sim [--strands 1000,10000,100000] [--substeps 1,4,16] "
                     "[--samples 32] [--frames 3] [--repeats 3] [--threads 0] "
-                    "[--constraint-iterations N (0 = pure DFTL)]\n");
+                    "[--constraint-iterations N (0 = pure DFTL)] "
+                    "[--collisions none,sphere,mesh] [--hair-hair off,on]\n");
         return 0;
     }
     if ((argc - 1) % 2) {
@@ -88,21 +111,38 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--repeats")) repeats = std::atoi(argv[i + 1]);
         else if (!std::strcmp(argv[i], "--threads")) threads = std::atoi(argv[i + 1]);
-        else { std::fprintf(stderr, "unknown option %s\n", argv[i]); return 2; }
+        else if (!std::strcmp(argv[i], "--collisions")) {
+            collisionKinds.clear();
+            for (const std::string& w : parseWords(argv[i + 1])) {
+                if (w == "none") collisionKinds.push_back(0);
+                else if (w == "sphere") collisionKinds.push_back(1);
+                else if (w == "mesh") collisionKinds.push_back(2);
+                else { std::fprintf(stderr, "unknown collision kind %s\n", w.c_str()); return 2; }
+            }
+        } else if (!std::strcmp(argv[i], "--hair-hair")) {
+            hairHairModes.clear();
+            for (const std::string& w : parseWords(argv[i + 1])) {
+                if (w == "off") hairHairModes.push_back(0);
+                else if (w == "on") hairHairModes.push_back(1);
+                else { std::fprintf(stderr, "unknown hair-hair mode %s\n", w.c_str()); return 2; }
+            }
+        } else { std::fprintf(stderr, "unknown option %s\n", argv[i]); return 2; }
     }
-    std::printf("Machine: %s, %u hardware threads; threads=%d (0 = all)\n\n", cpuModel().c_str(),
-                std::thread::hardware_concurrency(), threads);
+    std::printf("Machine: %s, %u hardware threads; threads=%d (0 = all); load average %s\n\n",
+                cpuModel().c_str(), std::thread::hardware_concurrency(), threads,
+                loadAverage().c_str());
     std::printf("| strands | samples | substeps | collisions | hair-hair | ms/frame (median) | "
-                "predict | hair-hair grid | shape | FTL+collide | velocity |\n");
-    std::printf("|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|\n");
+                "predict | hair-hair grid | shape | FTL+collide | velocity | shape ns/pt-step | "
+                "frame ns/pt-step |\n");
+    std::printf("|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     const char* collNames[] = {"none", "sphere+capsule", "mesh (VDB, 2 mm)"};
     TriMesh head = icosphereMesh({}, 0.1, 4);
     head.name = "head";
     for (int strands : strandCounts) {
         const StrandSet g = groom(strands, samples);
         for (int substeps : substepCounts) {
-            for (int coll = 0; coll < 3; ++coll) {
-                for (int hh = 0; hh < 2; ++hh) {
+            for (int coll : collisionKinds) {
+                for (int hh : hairHairModes) {
                     SimParams p;
                     p.substeps = substeps;
                     p.threads = threads;
@@ -142,14 +182,19 @@ int main(int argc, char** argv) {
                         sum.projectMs += s.projectMs / frames / repeats;
                         sum.velocityMs += s.velocityMs / frames / repeats;
                     }
-                    std::printf("| %d | %d | %d | %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f |\n",
+                    // ns per point and substep: ms/frame x 1e6 / (points x substeps).
+                    const double perPointStep = 1e6 / (double(strands) * samples * substeps);
+                    std::printf("| %d | %d | %d | %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
+                                "| %.1f | %.1f |\n",
                                 strands, samples, substeps, collNames[coll], hh ? "on" : "off",
                                 median(perFrame), sum.predictMs, sum.hairHairMs, sum.shapeMs,
-                                sum.projectMs, sum.velocityMs);
+                                sum.projectMs, sum.velocityMs, sum.shapeMs * perPointStep,
+                                median(perFrame) * perPointStep);
                     std::fflush(stdout);
                 }
             }
         }
     }
+    std::printf("\nload average at the end: %s\n", loadAverage().c_str());
     return 0;
 }

@@ -9,7 +9,17 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <sstream>
+#include <string>
+
+// The shape kernel in 256- and 512-bit forms needs GCC's target pragmas; elsewhere only the
+// generic (128-bit vector extension) kernel is built.
+#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#define HAIRSR_SIM_X86 1
+#endif
 
 #include "core/base/error.h"
 #include "core/sim/hair_grid.h"
@@ -23,25 +33,12 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// Shortest rotation taking unit vector a to unit vector b.
-Quatd rotationBetween(const Vec3d& a, const Vec3d& b) {
-    const double c = dot(a, b);
-    if (c < -0.999999) {
-        Vec3d axis = cross(a, Vec3d(1, 0, 0));
-        if (lengthSquared(axis) < 1e-12) axis = cross(a, Vec3d(0, 1, 0));
-        return Quatd::fromAxisAngle(axis, M_PI);
-    }
-    const Vec3d x = cross(a, b);
-    return Quatd{1 + c, x.x, x.y, x.z}.normalized();
-}
-
-// Parallel transport of a segment frame: `frame` turned by the shortest rotation taking the
-// unit rest direction it predicts (`wantUnit`) to the segment `cur`; unchanged for a zero
-// segment.
-Quatd carryFrame(const Quatd& frame, const Vec3d& wantUnit, const Vec3d& cur) {
-    const double cl = length(cur);
-    if (!(cl > 1e-300)) return frame;
-    return (rotationBetween(wantUnit, cur / cl) * frame).normalized();
+// The half turn used for the shortest rotation between opposite unit vectors: about an axis
+// perpendicular to `a`.
+Quatd halfTurnAbout(const Vec3d& a) {
+    Vec3d axis = cross(a, Vec3d(1, 0, 0));
+    if (lengthSquared(axis) < 1e-12) axis = cross(a, Vec3d(0, 1, 0));
+    return Quatd::fromAxisAngle(axis, M_PI);
 }
 
 Vec3d clampLength(const Vec3d& v, double maxLen) {
@@ -69,6 +66,150 @@ RigidTransform normalizedTransform(RigidTransform t) {
     return t;
 }
 
+// ---- The shape stage, kPackLanes strands at a time ------------------------------------------
+//
+// Per strand (root = point 0), with frames carried from the root rotation by parallel
+// transport (carry: the frame turned by the shortest rotation taking the rest direction it
+// predicts to the current segment; kept for a zero-length rest segment or a current segment
+// no longer than kDegenerateSegment):
+//  - damping pre-sweep (bend_damping > 0): C0_i = (x_i - x_(i-1)) - R_(i-1) s_i along the
+//    start-of-substep shape, s_i the rest segment;
+//  - `sweeps` times: for each segment with L_i > 0, c = p_i - p_(i-1) - R_(i-1) s_i,
+//    dl = (-c - lambda_i at - gamma (c - C0_i)) / ((1 + gamma)(1 + w) + at) with w = 0 for
+//    the first segment (its parent is the root) and 1 otherwise; p_i += dl, p_(i-1) -= w dl,
+//    lambda_i += dl; then the length projection (projectChain);
+//  - projectChain: up to `chainIterations` Newton steps on C_k = |p_k - p_(k-1)| - L_k with
+//    unit inverse masses and a kinematic root, the tridiagonal system solved by the Thomas
+//    algorithm; it stops when every |C_k|/L_k < 1e-13, and a strand with a zero rest length,
+//    a segment shorter than 1e-9 L_k, a pivot <= 1e-12 or a non-finite step is restored to
+//    its state before the projection (follow-the-leader then makes the lengths exact).
+// The solver gathers each pack into lane-major arrays (element (k, lane) of a per-point
+// quantity at [k].v[lane], components of a vector at [3k + c]), runs the kernel of the best
+// instruction set the processor has, and scatters the positions back.
+
+constexpr int kPackLanes = 8;
+/// A segment no longer than this (scene units) carries no frame: it has no direction.
+constexpr double kDegenerateSegment = 1e-140;
+
+struct alignas(64) Lane8 { double v[kPackLanes]; };
+struct alignas(64) Lane8i { int64_t v[kPackLanes]; };
+
+/// A pack of up to kPackLanes consecutive strands.
+struct ShapePack {
+    uint32_t first = 0;     // first strand
+    uint32_t lanes = 0;     // strands in the pack (the rest of the lanes are empty)
+    uint32_t points = 0;    // points of its longest strand
+    size_t restBase = 0;    // index of its point 0 in the per-point pack arrays
+    Lane8i counts{};        // points per lane (0 for an empty lane)
+    bool full = false;      // every lane a strand of `points` points, no zero rest length
+};
+
+/// Arrays of one pack for the kernel: rest data (precomputed) and per-thread scratch.
+struct ShapeWork {
+    Lane8* p;               // [3 points] predicted positions (in/out)
+    Lane8* cur;             // [3 points] x_i - x_(i-1) on entry, C0 after the pre-sweep
+    Lane8* lambda;          // [3 points] XPBD multipliers of the local shape constraints
+    Lane8* backup;          // [3 points] positions before a projection
+    Lane8* dir;             // [3 points] segment directions of a Newton step
+    Lane8* cp;              // [points] Thomas coefficients
+    Lane8* dp;              // [points] Thomas right-hand sides, then the multipliers
+    const Lane8* restSeg;   // [3 points] rest segment ending at each point
+    const Lane8* restLen;   // [points] its length (0 at roots and past a strand's end)
+    const Lane8* invRestLen;  // [points] 1 / restLen, 0 where restLen is 0
+};
+
+/// Per-substep constants of the shape stage.
+struct ShapeStep {
+    Quatd rootRotation;
+    double alphaTilde = 0;       // XPBD compliance / dt^2 of the bend constraints
+    double gamma = 0;            // alphaTilde beta dt (XPBD damping)
+    double invDenominator1 = 1;  // 1 / ((1 + gamma) + alphaTilde): first segment
+    double invDenominator2 = 1;  // 1 / ((1 + gamma) 2 + alphaTilde): the others
+    int sweeps = 1;
+    int chainIterations = 0;
+    bool bend = false;
+    bool damped = false;
+};
+
+using ShapeKernel = void (*)(const ShapePack&, const ShapeWork&, const ShapeStep&);
+
+namespace generic {
+#if defined(HAIRSR_SIM_X86)
+typedef double VD __attribute__((vector_size(16)));
+typedef decltype(VD{} < VD{}) VM;
+constexpr int kW = 2;
+static inline VD vsqrtV(VD a) { return (VD)_mm_sqrt_pd((__m128d)a); }
+#else
+typedef double VD __attribute__((vector_size(16)));
+typedef decltype(VD{} < VD{}) VM;
+constexpr int kW = 2;
+static inline VD vsqrtV(VD a) { return VD{std::sqrt(a[0]), std::sqrt(a[1])}; }
+#endif
+#include "core/sim/solver_shape.inc"
+void kernel(const ShapePack& pk_, const ShapeWork& w, const ShapeStep& s) { shapePack(pk_, w, s); }
+}  // namespace generic
+
+// FMA would round differently from the separate multiply and add of the generic kernel:
+// contraction stays off in the wider kernels, so all of them give the same bits.
+#if defined(HAIRSR_SIM_X86)
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#pragma GCC optimize("fp-contract=off")
+namespace avx2 {
+typedef double VD __attribute__((vector_size(32)));
+typedef decltype(VD{} < VD{}) VM;
+constexpr int kW = 4;
+static inline VD vsqrtV(VD a) { return (VD)_mm256_sqrt_pd((__m256d)a); }
+#include "core/sim/solver_shape.inc"
+void kernel(const ShapePack& pk_, const ShapeWork& w, const ShapeStep& s) { shapePack(pk_, w, s); }
+}  // namespace avx2
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+#pragma GCC optimize("fp-contract=off")
+namespace avx512 {
+typedef double VD __attribute__((vector_size(64)));
+typedef decltype(VD{} < VD{}) VM;
+constexpr int kW = 8;
+// _mm512_sqrt_pd passes an undefined vector as the unused merge source (GCC 12 warns).
+static inline VD vsqrtV(VD a) {
+    return (VD)__builtin_ia32_sqrtpd512_mask((__v8df)a, (__v8df)a, (__mmask8)-1,
+                                             _MM_FROUND_CUR_DIRECTION);
+}
+#include "core/sim/solver_shape.inc"
+void kernel(const ShapePack& pk_, const ShapeWork& w, const ShapeStep& s) { shapePack(pk_, w, s); }
+}  // namespace avx512
+#pragma GCC pop_options
+#endif
+
+// The kernel for this processor; HAIRSR_SIM_SIMD=generic or =avx2 forces a narrower one (the
+// results are bit-identical either way).
+ShapeKernel chooseShapeKernel() {
+#if defined(HAIRSR_SIM_X86)
+    const char* env = std::getenv("HAIRSR_SIM_SIMD");
+    const std::string want = env ? env : "";
+    if (want == "generic") return &generic::kernel;
+    if (want != "avx2" && __builtin_cpu_supports("avx512f")) return &avx512::kernel;
+    if (__builtin_cpu_supports("avx2")) return &avx2::kernel;
+#endif
+    return &generic::kernel;
+}
+
+/// Per-thread scratch of the shape kernel, grown to the longest pack seen.
+struct ShapeScratch {
+    std::vector<Lane8> buf;
+    ShapeWork bind(uint32_t points) {
+        const size_t n = points;
+        if (buf.size() < 17 * n) buf.resize(17 * n);
+        Lane8* b = buf.data();
+        ShapeWork w{};
+        w.p = b; w.cur = b + 3 * n; w.lambda = b + 6 * n; w.backup = b + 9 * n;
+        w.dir = b + 12 * n; w.cp = b + 15 * n; w.dp = b + 16 * n;
+        return w;
+    }
+};
+
 }  // namespace
 
 struct Solver::Impl {
@@ -82,8 +223,6 @@ struct Solver::Impl {
     std::vector<Vec3d> p, corr;     // scratch: predicted positions, FTL corrections
     std::vector<Vec3d> contactN;    // contact normal per point
     std::vector<double> contactPush;  // normal distance the contact push moved the point / dt
-    std::vector<Vec3d> shapeLambda;   // XPBD multipliers of the local shape constraints
-    std::vector<Vec3d> bendTarget;    // [points] bend constraint at the start of the substep
     std::vector<int32_t> contactWhich;  // collider index, -1 = no contact this substep
     std::vector<int64_t> strandContacts;
     std::vector<uint8_t> easing;    // 1 while a point that started inside a collider eases out
@@ -92,6 +231,12 @@ struct Solver::Impl {
     ColliderSet* colliders = nullptr;
     std::unique_ptr<tbb::task_arena> arena;
     HairGrid grid;
+    // Shape stage in packs of kPackLanes strands (see ShapePack): rest data in lane-major order.
+    std::vector<ShapePack> packs;
+    std::vector<Lane8> packRestSeg;     // [3 pack points]
+    std::vector<Lane8> packRestLen;     // [pack points]
+    std::vector<Lane8> packInvRestLen;  // [pack points]
+    ShapeKernel shapeKernel = nullptr;
     int shapeIterations = 1;        // shape sweeps per substep
     int64_t frame = 0, step = 0;
     double time = 0;
@@ -119,81 +264,54 @@ struct Solver::Impl {
         });
     }
 
+    void buildPacks();
     void substep(const RigidTransform& rootT, double dt, double ease, Progress* progress);
-    void projectChain(size_t strand, int iterations);
+    void shapeStage(const RigidTransform& rootT, double dt);
 };
 
-// Mass-weighted length projection of one strand (Goldenthal et al. 2007, "Efficient Simulation
-// of Inextensible Cloth", fast projection, on a chain): Newton steps on the segment constraints
-// C_k = |p_k - p_(k-1)| - L_k with unit inverse masses and a kinematic root. The system
-// J W J^T lambda = -C of a chain is tridiagonal and is solved exactly (Thomas algorithm), so
-// each step costs O(points). Unlike follow-the-leader, which moves only the child, the
-// correction is shared as the constraint forces would share it, so the velocity read back from
-// positions needs no DFTL correction and refining the substeps converges. Follow-the-leader
-// still runs after it and makes every length exact; a strand with a degenerate segment, or a
-// step that does not stay finite, is left to it unchanged.
-void Solver::Impl::projectChain(size_t strand, int iterations) {
-    const uint32_t a = offsets[strand], b = offsets[strand + 1];
-    const uint32_t n = b - a;
-    if (n < 2) return;
-    struct Scratch {
-        std::vector<Vec3d> dir, backup;
-        std::vector<double> c, cp, dp;
-    };
-    thread_local Scratch w;
-    w.dir.resize(n);
-    w.c.resize(n);
-    w.cp.resize(n);
-    w.dp.resize(n);
-    w.backup.assign(p.begin() + a, p.begin() + b);
-    for (int it = 0; it < iterations; ++it) {
-        double worst = 0;
-        for (uint32_t k = 1; k < n; ++k) {
-            const double L = restLen[a + k];
-            const Vec3d e = p[a + k] - p[a + k - 1];
-            const double l = length(e);
-            if (!(L > 0) || !(l > 1e-9 * L)) {
-                std::copy(w.backup.begin(), w.backup.end(), p.begin() + a);
-                return;
-            }
-            w.dir[k] = e / l;
-            w.c[k] = l - L;
-            worst = std::max(worst, std::fabs(w.c[k]) / L);
+// Packs of kPackLanes consecutive strands and their rest data in lane-major order. The
+// packing depends on the strand index only, never on the threads.
+void Solver::Impl::buildPacks() {
+    const size_t S = strands();
+    packs.clear();
+    size_t base = 0;
+    for (size_t first = 0; first < S; first += kPackLanes) {
+        ShapePack pk;
+        pk.first = uint32_t(first);
+        pk.lanes = uint32_t(std::min<size_t>(kPackLanes, S - first));
+        pk.restBase = base;
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            const uint32_t n = offsets[first + l + 1] - offsets[first + l];
+            pk.counts.v[l] = n;
+            pk.points = std::max(pk.points, n);
         }
-        if (worst < 1e-13) break;
-        // Row k: (w_(k-1) + w_k) l_k - w_(k-1) (d_(k-1).d_k) l_(k-1) - w_k (d_k.d_(k+1)) l_(k+1)
-        // = -C_k, with w_0 = 0 (root) and w = 1 elsewhere.
-        double prevCp = 0, prevDp = 0;
-        for (uint32_t k = 1; k < n; ++k) {
-            const double diag = k == 1 ? 1.0 : 2.0;
-            const double sub = k == 1 ? 0.0 : -dot(w.dir[k - 1], w.dir[k]);
-            const double sup = k + 1 < n ? -dot(w.dir[k], w.dir[k + 1]) : 0.0;
-            const double m = diag - sub * prevCp;
-            if (!(m > 1e-12)) {
-                std::copy(w.backup.begin(), w.backup.end(), p.begin() + a);
-                return;
-            }
-            w.cp[k] = sup / m;
-            w.dp[k] = (-w.c[k] - sub * prevDp) / m;
-            prevCp = w.cp[k];
-            prevDp = w.dp[k];
+        pk.full = pk.lanes == uint32_t(kPackLanes);
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            const uint32_t a = offsets[first + l], b = offsets[first + l + 1];
+            if (b - a != pk.points) pk.full = false;
+            for (uint32_t i = a + 1; i < b; ++i)
+                if (!(restLen[i] > 0)) pk.full = false;
         }
-        for (uint32_t k = n - 1; k >= 1; --k) {
-            if (k + 1 < n) w.dp[k] -= w.cp[k] * w.dp[k + 1];
-            if (k == 1) break;
-        }
-        bool finite = true;
-        for (uint32_t k = 1; k < n; ++k) {
-            const Vec3d d = w.dir[k] * w.dp[k];
-            p[a + k] += d;
-            if (k > 1) p[a + k - 1] -= d;
-            finite = finite && std::isfinite(w.dp[k]);
-        }
-        if (!finite) {
-            std::copy(w.backup.begin(), w.backup.end(), p.begin() + a);
-            return;
-        }
+        base += pk.points;
+        packs.push_back(pk);
     }
+    packRestSeg.assign(3 * base, Lane8{});
+    packRestLen.assign(base, Lane8{});
+    packInvRestLen.assign(base, Lane8{});
+    for (const ShapePack& pk : packs)
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            const uint32_t a = offsets[pk.first + l], n = offsets[pk.first + l + 1] - a;
+            for (uint32_t k = 1; k < n; ++k) {
+                const size_t e = pk.restBase + k;
+                const double L = restLen[a + k];
+                packRestSeg[3 * e + 0].v[l] = restSeg[a + k].x;
+                packRestSeg[3 * e + 1].v[l] = restSeg[a + k].y;
+                packRestSeg[3 * e + 2].v[l] = restSeg[a + k].z;
+                packRestLen[e].v[l] = L;
+                packInvRestLen[e].v[l] = L > 0 ? 1.0 / L : 0.0;
+            }
+        }
+    shapeKernel = chooseShapeKernel();
 }
 
 Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresPerUnit,
@@ -235,8 +353,6 @@ Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresP
     m.corr.assign(n, Vec3d());
     m.contactN.assign(n, Vec3d());
     m.contactPush.assign(n, 0.0);
-    m.shapeLambda.assign(n, Vec3d());
-    m.bendTarget.assign(n, Vec3d());
     m.contactWhich.assign(n, -1);
     m.strandContacts.assign(m.strands(), 0);
 
@@ -273,6 +389,7 @@ Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresP
     m.hairFrictionStep = 1 - std::pow(1 - params.hairFriction, dt / h);
     m.arena = params.threads > 0 ? std::make_unique<tbb::task_arena>(params.threads)
                                  : std::make_unique<tbb::task_arena>();
+    m.buildPacks();
 }
 
 Solver::~Solver() = default;
@@ -382,6 +499,69 @@ void Solver::stepFrame(const RigidTransform& rootTransformIn,
     m.stats.totalMs += msSince(tFrame);
 }
 
+// Step 3 of the substep, pack by pack (the scheme is described above ShapePack).
+void Solver::Impl::shapeStage(const RigidTransform& rootT, double dt) {
+    const int chainIters = params.constraintIterations;
+    if (!(globalWeight > 0 || bend || chainIters > 0)) return;
+    ShapeStep st;
+    st.rootRotation = rootT.rotation;
+    st.bend = bend;
+    st.damped = bend && bendDamping > 0;
+    st.alphaTilde = bendAlphaTilde;
+    st.gamma = bendAlphaTilde * bendDamping * dt;  // alpha beta / dt (Macklin 2016)
+    st.invDenominator1 = 1.0 / ((1 + st.gamma) * 1.0 + st.alphaTilde);
+    st.invDenominator2 = 1.0 / ((1 + st.gamma) * 2.0 + st.alphaTilde);
+    st.sweeps = shapeIterations;
+    st.chainIterations = chainIters;
+    const bool local = bend || chainIters > 0;
+    arena->execute([&] {
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, packs.size(), 8),
+                          [&](const tbb::blocked_range<size_t>& r) {
+            thread_local ShapeScratch scratch;
+            for (size_t j = r.begin(); j != r.end(); ++j) {
+                const ShapePack& pk = packs[j];
+                if (globalWeight > 0)
+                    for (uint32_t l = 0; l < pk.lanes; ++l)
+                        for (uint32_t i = offsets[pk.first + l] + 1; i < offsets[pk.first + l + 1]; ++i)
+                            p[i] += (rootT.apply(rest[i]) - p[i]) * globalWeight;
+                if (!local || pk.points < 2) continue;
+                ShapeWork w = scratch.bind(pk.points);
+                w.restSeg = packRestSeg.data() + 3 * pk.restBase;
+                w.restLen = packRestLen.data() + pk.restBase;
+                w.invRestLen = packInvRestLen.data() + pk.restBase;
+                // Gather: lanes past a strand's end (and empty lanes) hold zeros.
+                const uint32_t n = pk.points;
+                if (!pk.full) {
+                    std::fill(w.p, w.p + 3 * n, Lane8{});
+                    if (st.damped) std::fill(w.cur, w.cur + 3 * n, Lane8{});
+                }
+                for (uint32_t l = 0; l < pk.lanes; ++l) {
+                    const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
+                    for (uint32_t k = 0; k < b - a; ++k) {
+                        w.p[3 * k + 0].v[l] = p[a + k].x;
+                        w.p[3 * k + 1].v[l] = p[a + k].y;
+                        w.p[3 * k + 2].v[l] = p[a + k].z;
+                    }
+                    if (st.damped)
+                        for (uint32_t k = 1; k < b - a; ++k) {
+                            const Vec3d d = x[a + k] - x[a + k - 1];
+                            w.cur[3 * k + 0].v[l] = d.x;
+                            w.cur[3 * k + 1].v[l] = d.y;
+                            w.cur[3 * k + 2].v[l] = d.z;
+                        }
+                }
+                shapeKernel(pk, w, st);
+                for (uint32_t l = 0; l < pk.lanes; ++l) {
+                    const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
+                    for (uint32_t k = 1; k < b - a; ++k)
+                        p[a + k] = Vec3d(w.p[3 * k + 0].v[l], w.p[3 * k + 1].v[l],
+                                         w.p[3 * k + 2].v[l]);
+                }
+            }
+        });
+    });
+}
+
 void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                            Progress* progress) {
     const SimParams& P = params;
@@ -446,58 +626,7 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     // parent segment's frame, both compliant (XPBD), each sweep followed by the mass-weighted
     // length projection.
     t0 = Clock::now();
-    const int chainIters = P.constraintIterations;
-    if (globalWeight > 0 || bend || chainIters > 0) {
-        forStrands([&](size_t s) {
-            const uint32_t a = offsets[s], b = offsets[s + 1];
-            if (globalWeight > 0)
-                for (uint32_t i = a + 1; i < b; ++i)
-                    p[i] += (rootT.apply(rest[i]) - p[i]) * globalWeight;
-            if (bend) {
-                // Local shape: each segment toward its rest direction in the frame of its
-                // parent segment (carried from the root by parallel transport), a compliant
-                // constraint on the child and, with the opposite sign, its dynamic parent.
-                // Stiffness-proportional (XPBD) damping on the constraint's rate, measured
-                // against the start-of-substep shape, keeps the stiff local modes from
-                // fluttering without damping the swing of the strand.
-                if (bendDamping > 0) {
-                    Quatd frame = rootT.rotation;
-                    for (uint32_t i = a + 1; i < b; ++i) {
-                        shapeLambda[i] = Vec3d();
-                        const Vec3d want = frame.rotate(restSeg[i]);
-                        const Vec3d cur = x[i] - x[i - 1];
-                        bendTarget[i] = cur - want;  // C at the start of the substep
-                        if (restLen[i] > 0) frame = carryFrame(frame, want / restLen[i], cur);
-                    }
-                } else {
-                    for (uint32_t i = a + 1; i < b; ++i) shapeLambda[i] = Vec3d();
-                }
-                for (int it = 0; it < shapeIterations; ++it) {
-                    Quatd frame = rootT.rotation;
-                    for (uint32_t i = a + 1; i < b; ++i) {
-                        if (restLen[i] <= 0) continue;
-                        const double at = bendAlphaTilde;
-                        const double gamma = at * bendDamping * dt;  // alpha beta / dt (Macklin 2016)
-                        const Vec3d want = frame.rotate(restSeg[i]);
-                        const Vec3d c = p[i] - p[i - 1] - want;
-                        const double wp = i > a + 1 ? 1.0 : 0.0;
-                        Vec3d rhs = c * -1.0 - shapeLambda[i] * at;
-                        if (gamma > 0) rhs -= (c - bendTarget[i]) * gamma;
-                        const Vec3d dl = rhs / ((1 + gamma) * (1 + wp) + at);
-                        p[i] += dl;
-                        p[i - 1] -= dl * wp;
-                        shapeLambda[i] += dl;
-                        frame = carryFrame(frame, want / restLen[i], p[i] - p[i - 1]);
-                    }
-                    // Lengths after every sweep (block Gauss-Seidel), so that a stiff shape and
-                    // the length constraints settle together instead of trading corrections.
-                    if (chainIters > 0) projectChain(s, chainIters);
-                }
-            } else if (chainIters > 0) {
-                projectChain(s, chainIters);
-            }
-        });
-    }
+    shapeStage(rootT, dt);
     stats.shapeMs += msSince(t0);
 
     // 4. Follow-the-leader with collision response inside the sweep.
@@ -511,11 +640,17 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
             const double L = restLen[i];
             const Vec3d before = p[i];
             // Fallback direction for a particle that landed on its parent: the old segment,
-            // then the rest segment carried by the root.
-            Vec3d dir = normalizedOr(
-                p[i] - parent,
-                normalizedOr(x[i] - x[i - 1], normalizedOr(rootT.applyVector(restSeg[i]),
-                                                           Vec3d(0, -1, 0))));
+            // then the rest segment carried by the root (each tried only when needed).
+            Vec3d dir;
+            const Vec3d seg = p[i] - parent;
+            const double segLen = length(seg);
+            if (segLen > 1e-30) {
+                dir = seg / segLen;
+            } else {
+                dir = normalizedOr(x[i] - x[i - 1], Vec3d());
+                if (dir == Vec3d())
+                    dir = normalizedOr(rootT.applyVector(restSeg[i]), Vec3d(0, -1, 0));
+            }
             Vec3d q = parent + dir * L;
             const Vec3d qFree = q;
             contactWhich[i] = -1;
@@ -571,7 +706,8 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
         v[a] = vOut[a];
         x[a] = p[a];
         for (uint32_t i = a + 1; i < b; ++i) {
-            Vec3d vi = (p[i] - x[i]) / dt;
+            const Vec3d moved = (p[i] - x[i]) / dt;
+            Vec3d vi = moved;
             // Pure DFTL: what FTL gave the child, the parent loses (with the mass-weighted
             // projection first, FTL's correction is round-off or a collider's push).
             if (dftl && i + 1 < b) vi -= corr[i + 1] / dt;
@@ -592,7 +728,7 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
             // Damping: velocity relative to the parent keeps a fraction s_damping per frame.
             if (keep < 1) vi = v[i - 1] + (vi - v[i - 1]) * keep;
             v[i] = clampLength(vi, maxSpeed);
-            vOut[i] = clampLength((p[i] - x[i]) / dt, maxSpeed);
+            vOut[i] = clampLength(moved, maxSpeed);
             x[i] = p[i];
         }
     });
