@@ -220,7 +220,7 @@ struct Solver::Impl {
     std::vector<Vec3d> restSeg;     // [points] rest segment vector ending at the point
     std::vector<double> restLen;    // [points]
     std::vector<Vec3d> x, v, vOut;  // state: positions, internal velocities, reported velocities
-    std::vector<Vec3d> p, corr;     // scratch: predicted positions, FTL corrections
+    std::vector<Vec3d> corr;        // scratch: FTL corrections
     std::vector<Vec3d> contactN;    // contact normal per point
     std::vector<double> contactPush;  // normal distance the contact push moved the point / dt
     std::vector<int32_t> contactWhich;  // collider index, -1 = no contact this substep
@@ -236,6 +236,7 @@ struct Solver::Impl {
     std::vector<Lane8> packRestSeg;     // [3 pack points]
     std::vector<Lane8> packRestLen;     // [pack points]
     std::vector<Lane8> packInvRestLen;  // [pack points]
+    std::vector<Lane8> pl;          // [3 pack points] predicted positions of the substep
     ShapeKernel shapeKernel = nullptr;
     int shapeIterations = 1;        // shape sweeps per substep
     int64_t frame = 0, step = 0;
@@ -262,6 +263,29 @@ struct Solver::Impl {
                                   for (size_t s = r.begin(); s != r.end(); ++s) f(s);
                               });
         });
+    }
+
+    /// f(j) for every pack j, in parallel (one pack is never split between threads).
+    template <class F>
+    void forPacks(F&& f) {
+        arena->execute([&] {
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, packs.size(), 8),
+                              [&](const tbb::blocked_range<size_t>& r) {
+                                  for (size_t j = r.begin(); j != r.end(); ++j) f(j);
+                              });
+        });
+    }
+    /// The predicted positions of pack `pk` (lane-major: point k of lane l at getP(P, k, l)).
+    Lane8* packP(const ShapePack& pk) { return pl.data() + 3 * pk.restBase; }
+    static Vec3d getP(const Lane8* P, uint32_t k, uint32_t l) {
+        const Lane8* e = P + 3 * size_t(k);
+        return {e[0].v[l], e[1].v[l], e[2].v[l]};
+    }
+    static void setP(Lane8* P, uint32_t k, uint32_t l, const Vec3d& q) {
+        Lane8* e = P + 3 * size_t(k);
+        e[0].v[l] = q.x;
+        e[1].v[l] = q.y;
+        e[2].v[l] = q.z;
     }
 
     void buildPacks();
@@ -298,6 +322,7 @@ void Solver::Impl::buildPacks() {
     packRestSeg.assign(3 * base, Lane8{});
     packRestLen.assign(base, Lane8{});
     packInvRestLen.assign(base, Lane8{});
+    pl.assign(3 * base, Lane8{});
     for (const ShapePack& pk : packs)
         for (uint32_t l = 0; l < pk.lanes; ++l) {
             const uint32_t a = offsets[pk.first + l], n = offsets[pk.first + l + 1] - a;
@@ -349,7 +374,6 @@ Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresP
     for (size_t i = 0; i < n; ++i) m.x[i] = m.root.apply(m.rest[i]);
     m.v.assign(n, Vec3d());
     m.vOut.assign(n, Vec3d());
-    m.p = m.x;
     m.corr.assign(n, Vec3d());
     m.contactN.assign(n, Vec3d());
     m.contactPush.assign(n, 0.0);
@@ -520,43 +544,32 @@ void Solver::Impl::shapeStage(const RigidTransform& rootT, double dt) {
             thread_local ShapeScratch scratch;
             for (size_t j = r.begin(); j != r.end(); ++j) {
                 const ShapePack& pk = packs[j];
+                Lane8* P = packP(pk);
                 if (globalWeight > 0)
-                    for (uint32_t l = 0; l < pk.lanes; ++l)
-                        for (uint32_t i = offsets[pk.first + l] + 1; i < offsets[pk.first + l + 1]; ++i)
-                            p[i] += (rootT.apply(rest[i]) - p[i]) * globalWeight;
+                    for (uint32_t l = 0; l < pk.lanes; ++l) {
+                        const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
+                        for (uint32_t k = 1; k < b - a; ++k) {
+                            const Vec3d q = getP(P, k, l);
+                            setP(P, k, l, q + (rootT.apply(rest[a + k]) - q) * globalWeight);
+                        }
+                    }
                 if (!local || pk.points < 2) continue;
                 ShapeWork w = scratch.bind(pk.points);
+                w.p = P;
                 w.restSeg = packRestSeg.data() + 3 * pk.restBase;
                 w.restLen = packRestLen.data() + pk.restBase;
                 w.invRestLen = packInvRestLen.data() + pk.restBase;
-                // Gather: lanes past a strand's end (and empty lanes) hold zeros.
-                const uint32_t n = pk.points;
-                if (!pk.full) {
-                    std::fill(w.p, w.p + 3 * n, Lane8{});
-                    if (st.damped) std::fill(w.cur, w.cur + 3 * n, Lane8{});
-                }
-                for (uint32_t l = 0; l < pk.lanes; ++l) {
-                    const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
-                    for (uint32_t k = 0; k < b - a; ++k) {
-                        w.p[3 * k + 0].v[l] = p[a + k].x;
-                        w.p[3 * k + 1].v[l] = p[a + k].y;
-                        w.p[3 * k + 2].v[l] = p[a + k].z;
+                if (st.damped) {
+                    // x_i - x_(i-1) of the start of the substep; zeros past a strand's end.
+                    const uint32_t n = pk.points;
+                    if (!pk.full) std::fill(w.cur, w.cur + 3 * n, Lane8{});
+                    for (uint32_t l = 0; l < pk.lanes; ++l) {
+                        const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
+                        for (uint32_t k = 1; k < b - a; ++k)
+                            setP(w.cur, k, l, x[a + k] - x[a + k - 1]);
                     }
-                    if (st.damped)
-                        for (uint32_t k = 1; k < b - a; ++k) {
-                            const Vec3d d = x[a + k] - x[a + k - 1];
-                            w.cur[3 * k + 0].v[l] = d.x;
-                            w.cur[3 * k + 1].v[l] = d.y;
-                            w.cur[3 * k + 2].v[l] = d.z;
-                        }
                 }
                 shapeKernel(pk, w, st);
-                for (uint32_t l = 0; l < pk.lanes; ++l) {
-                    const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
-                    for (uint32_t k = 1; k < b - a; ++k)
-                        p[a + k] = Vec3d(w.p[3 * k + 0].v[l], w.p[3 * k + 1].v[l],
-                                         w.p[3 * k + 2].v[l]);
-                }
             }
         });
     });
@@ -584,10 +597,14 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     t0 = Clock::now();
     const double dragFactor = 1.0 / (1.0 + P.drag * dt);
     const double tNow = time + dt;
-    forStrands([&](size_t s) {
-        const uint32_t a = offsets[s], b = offsets[s + 1];
+    forPacks([&](size_t j) {
+      const ShapePack& pk = packs[j];
+      Lane8* Pp = packP(pk);
+      for (uint32_t l = 0; l < pk.lanes; ++l) {
+        const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
+        if (a == b) continue;
         const Vec3d r = rootT.apply(rest[a]);
-        p[a] = r;
+        setP(Pp, 0, l, r);
         corr[a] = Vec3d();
         for (uint32_t i = a + 1; i < b; ++i) {
             Vec3d vi = v[i] + gravity * dt;
@@ -617,8 +634,9 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
             }
             vi = clampLength(vi, maxSpeed);
             v[i] = vi;
-            p[i] = x[i] + vi * dt;
+            setP(Pp, i - a, l, x[i] + vi * dt);
         }
+      }
     });
     stats.predictMs += msSince(t0);
 
@@ -629,20 +647,30 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     shapeStage(rootT, dt);
     stats.shapeMs += msSince(t0);
 
-    // 4. Follow-the-leader with collision response inside the sweep.
+    // 4. Follow-the-leader with collision response inside the sweep. The strands of a pack go
+    // point by point side by side: each strand's chain is sequential, eight of them overlap.
     t0 = Clock::now();
-    forStrands([&](size_t s) {
-        const uint32_t a = offsets[s], b = offsets[s + 1];
-        int64_t contacts = 0;
-        contactWhich[a] = -1;
-        for (uint32_t i = a + 1; i < b; ++i) {
-            const Vec3d& parent = p[i - 1];
+    forPacks([&](size_t j) {
+        const ShapePack& pk = packs[j];
+        Lane8* Pp = packP(pk);
+        int64_t contacts[kPackLanes] = {};
+        uint32_t first[kPackLanes], count[kPackLanes];
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            first[l] = offsets[pk.first + l];
+            count[l] = offsets[pk.first + l + 1] - first[l];
+            if (count[l] > 0) contactWhich[first[l]] = -1;
+        }
+        for (uint32_t k = 1; k < pk.points; ++k) {
+          for (uint32_t l = 0; l < pk.lanes; ++l) {
+            if (k >= count[l]) continue;
+            const uint32_t i = first[l] + k;
+            const Vec3d parent = getP(Pp, k - 1, l);
             const double L = restLen[i];
-            const Vec3d before = p[i];
+            const Vec3d before = getP(Pp, k, l);
             // Fallback direction for a particle that landed on its parent: the old segment,
             // then the rest segment carried by the root (each tried only when needed).
             Vec3d dir;
-            const Vec3d seg = p[i] - parent;
+            const Vec3d seg = before - parent;
             const double segLen = length(seg);
             if (segLen > 1e-30) {
                 dir = seg / segLen;
@@ -684,14 +712,15 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                     q = parent + (ut * std::sqrt(std::max(0.0, 1 - c * c)) + n * c) * L;
                 }
                 if (contactWhich[i] >= 0) {
-                    ++contacts;
+                    ++contacts[l];
                     contactPush[i] = std::max(0.0, dot(q - qFree, contactN[i])) / dt;
                 }
             }
-            p[i] = q;
+            setP(Pp, k, l, q);
             corr[i] = q - before;
+          }
         }
-        strandContacts[s] = contacts;
+        for (uint32_t l = 0; l < pk.lanes; ++l) strandContacts[pk.first + l] = contacts[l];
     });
     stats.projectMs += msSince(t0);
 
@@ -700,20 +729,32 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     const double keep = std::pow(P.damping, 1.0 / P.substeps);
     const bool dftl = P.constraintIterations == 0;
     const double mu = P.friction;
-    forStrands([&](size_t s) {
-        const uint32_t a = offsets[s], b = offsets[s + 1];
-        vOut[a] = (p[a] - x[a]) / dt;
-        v[a] = vOut[a];
-        x[a] = p[a];
-        for (uint32_t i = a + 1; i < b; ++i) {
-            const Vec3d moved = (p[i] - x[i]) / dt;
+    forPacks([&](size_t j) {
+        const ShapePack& pk = packs[j];
+        const Lane8* Pp = packP(pk);
+        uint32_t first[kPackLanes], count[kPackLanes];
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            const uint32_t a = offsets[pk.first + l];
+            first[l] = a;
+            count[l] = offsets[pk.first + l + 1] - a;
+            if (count[l] == 0) continue;
+            const Vec3d pa = getP(Pp, 0, l);
+            vOut[a] = (pa - x[a]) / dt;
+            v[a] = vOut[a];
+            x[a] = pa;
+        }
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+          for (uint32_t k = 1; k < count[l]; ++k) {
+            const uint32_t i = first[l] + k;
+            const Vec3d pi = getP(Pp, k, l);
+            const Vec3d moved = (pi - x[i]) / dt;
             Vec3d vi = moved;
             // Pure DFTL: what FTL gave the child, the parent loses (with the mass-weighted
             // projection first, FTL's correction is round-off or a collider's push).
-            if (dftl && i + 1 < b) vi -= corr[i + 1] / dt;
+            if (dftl && k + 1 < count[l]) vi -= corr[i + 1] / dt;
             if (contactWhich[i] >= 0) {
                 const Vec3d& n = contactN[i];
-                const Vec3d vc = colliders->surfaceVelocity(contactWhich[i], p[i], dt);
+                const Vec3d vc = colliders->surfaceVelocity(contactWhich[i], pi, dt);
                 const Vec3d rel = vi - vc;
                 const double vn = dot(rel, n);
                 Vec3d vt = rel - n * vn;
@@ -729,7 +770,8 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
             if (keep < 1) vi = v[i - 1] + (vi - v[i - 1]) * keep;
             v[i] = clampLength(vi, maxSpeed);
             vOut[i] = clampLength(moved, maxSpeed);
-            x[i] = p[i];
+            x[i] = pi;
+          }
         }
     });
     for (int64_t c : strandContacts) stats.contacts += c;
