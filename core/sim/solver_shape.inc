@@ -170,9 +170,18 @@ static inline __attribute__((always_inline)) P3 keep(const Mk& m, const P3& a, c
     return kFull ? a : sel(m, a, b);
 }
 
-/// Mass-weighted length projection (solver.cpp, projectChain) of the pack's strands. One
-/// forward pass per Newton step computes the residuals, the directions and the Thomas
-/// elimination; one backward pass substitutes back and moves the points.
+/// Mass-weighted length projection (solver.cpp, projectChain) of the pack's strands.
+///
+/// The Newton step solves, for the multipliers l_k of the segment constraints (p_k moves by
+/// +d_k l_k, p_(k-1) by -d_k l_k, d_k the unit segment), the tridiagonal system
+///   (w_(k-1) + w_k) l_k - (d_(k-1).d_k) l_(k-1) - (d_k.d_(k+1)) l_(k+1) = -C_k
+/// (w_0 = 0 for the root, 1 elsewhere). Here it is solved in the scaled unknowns
+/// mu_k = l_k / |e_k| (e_k the segment vector) with row k multiplied by |e_k|:
+///   (w_(k-1) + w_k) |e_k|^2 mu_k - (e_(k-1).e_k) mu_(k-1) - (e_k.e_(k+1)) mu_(k+1) = -C_k |e_k|
+/// and p_k moves by +e_k mu_k: the same step, with no directions to normalise (one division
+/// per row instead of two). The Thomas pivots scale by |e_k|^2, and so does their bound.
+/// One forward pass per Newton step computes the residuals and the elimination; one backward
+/// pass substitutes back and moves the points.
 template <bool kFull>
 static void projectPack(const ShapePack& pack, const ShapeWork& w, int iterations) {
     const uint32_t n = pack.points;
@@ -180,6 +189,7 @@ static void projectPack(const ShapePack& pack, const ShapeWork& w, int iteration
     Lane8* P = w.p;
     const Lane8* L = w.restLen;
     const Lane8* IL = w.invRestLen;
+    Lane8* E = w.dir;  // segment vectors e_k of the step
     for (uint32_t e = 3; e < 3 * n; ++e) w.backup[e] = P[e];
     const P3 zero{pk(0.0), pk(0.0), pk(0.0)};
     Mk live = kFull ? mkAll() : hasPoint(pack.counts, 1);
@@ -187,18 +197,17 @@ static void projectPack(const ShapePack& pack, const ShapeWork& w, int iteration
         Mk bad = mkNone(), pivotBad = mkNone();
         Pk worst = pk(0.0);
         P3 prevP = ld3(P);
-        P3 prevD = zero;
-        Pk prevS = pk(0.0), prevC = pk(0.0);  // s_(k-1), C_(k-1)
-        Pk prevCp = pk(0.0), prevDp = pk(0.0);  // Thomas coefficients of row k-2
-        // Row r: (w_(r-1) + w_r) l_r + s_r l_(r-1) + s_(r+1) l_(r+1) = -C_r with w_0 = 0 (root),
-        // w = 1 elsewhere and s_r = -d_(r-1).d_r; it is eliminated once s_(r+1) is known.
-        auto eliminate = [&](uint32_t r, const Pk& sub, const Pk& sup, const Pk& c)
-                             __attribute__((always_inline)) {
-            const Pk m = pk(r == 1 ? 1.0 : 2.0) - sub * prevCp;
-            pivotBad = pivotBad | (onPoint<kFull>(pack, r) & ~(m > pk(1e-12)));
+        P3 prevE = zero;
+        // Row r = k - 1, eliminated once its coupling to row k is known: its diagonal, its
+        // coupling to row r - 1, its right-hand side and |e_r|^2.
+        Pk rowA = pk(1.0), rowSub = pk(0.0), rowB = pk(0.0), rowL2 = pk(0.0);
+        Pk prevCp = pk(0.0), prevDp = pk(0.0);  // Thomas coefficients of row r - 1
+        auto eliminate = [&](uint32_t r, const Pk& sup) __attribute__((always_inline)) {
+            const Pk m = rowA - rowSub * prevCp;
+            pivotBad = pivotBad | (onPoint<kFull>(pack, r) & ~(m > rowL2 * 1e-12));
             const Pk im = pk(1.0) / m;
             prevCp = sup * im;
-            prevDp = (-c - sub * prevDp) * im;
+            prevDp = (rowB - rowSub * prevDp) * im;
             st(w.cp[r], prevCp);
             st(w.dp[r], prevDp);
         };
@@ -206,22 +215,25 @@ static void projectPack(const ShapePack& pack, const ShapeWork& w, int iteration
             const Mk on = onPoint<kFull>(pack, k);
             const Pk Lk = ld(L[k]);
             const P3 pkk = ld3(P + 3 * k);
-            const P3 e = pkk - prevP;
+            const P3 e = keep<kFull>(on, pkk - prevP, zero);  // zero past a strand's end
             prevP = pkk;
-            const Pk l = vsqrt(dot(e, e));
+            const Pk l2 = dot(e, e);
+            const Pk l = vsqrt(l2);
             if (kFull) bad = bad | ~(l > Lk * 1e-9);
             else bad = bad | (on & ~((Lk > pk(0.0)) & (l > Lk * 1e-9)));
-            const Pk c = keep<kFull>(on, l - Lk, pk(0.0));
+            const Pk c = l - Lk;  // 0 past a strand's end (e = 0, L = 0)
             worst = vmax(worst, vabs(c) * ld(IL[k]));
-            const P3 d = keep<kFull>(on, e * (pk(1.0) / l), zero);
-            st3(w.dir + 3 * k, d);
-            const Pk sk = -dot(prevD, d);
-            if (k >= 2) eliminate(k - 1, k - 1 == 1 ? pk(0.0) : prevS, sk, prevC);
-            prevS = sk;
-            prevC = c;
-            prevD = d;
+            st3(E + 3 * k, e);
+            const Pk t = -dot(prevE, e);
+            if (k >= 2) eliminate(k - 1, t);
+            // Row k; past a strand's end a neutral row (1 mu = 0) keeps the pivots finite.
+            rowA = keep<kFull>(on, l2 * (k == 1 ? 1.0 : 2.0), pk(1.0));
+            rowSub = k == 1 ? pk(0.0) : t;
+            rowB = -c * l;
+            rowL2 = l2;
+            prevE = e;
         }
-        eliminate(n - 1, n - 1 == 1 ? pk(0.0) : prevS, pk(0.0), prevC);
+        eliminate(n - 1, pk(0.0));
         const Mk bail = live & bad;
         if (any(bail)) restoreLanes(P, w.backup, n, bail);
         live = live & ~bad & ~(worst < pk(1e-13));
@@ -230,25 +242,25 @@ static void projectPack(const ShapePack& pack, const ShapeWork& w, int iteration
         if (any(pivotBail)) restoreLanes(P, w.backup, n, pivotBail);
         live = live & ~pivotBad;
         if (!any(live)) return;
-        // Back substitution, tip to root, moving p_k by +d_k l_k and p_(k-1) by -d_k l_k.
+        // Back substitution, tip to root, moving p_k by +e_k mu_k and p_(k-1) by -e_k mu_k.
         const bool allLive = kFull && !any(~live);
         Mk finite = mkAll();
         Pk next = pk(0.0);
         P3 cur = ld3(P + 3 * (n - 1));
         for (uint32_t k = n - 1; k >= 1; --k) {
-            const Pk lk = k == n - 1 ? ld(w.dp[k]) : ld(w.dp[k]) - ld(w.cp[k]) * next;
-            next = lk;
-            const P3 d = ld3(w.dir + 3 * k) * lk;
+            const Pk mu = k == n - 1 ? ld(w.dp[k]) : ld(w.dp[k]) - ld(w.cp[k]) * next;
+            next = mu;
+            const P3 d = ld3(E + 3 * k) * mu;
             const P3 prev = k > 1 ? ld3(P + 3 * (k - 1)) : zero;
             if (allLive) {
                 st3(P + 3 * k, cur + d);
                 if (k > 1) cur = prev - d;
-                finite = finite & isFiniteLane(lk);
+                finite = finite & isFiniteLane(mu);
             } else {
                 const Mk upd = live & onPoint<kFull>(pack, k);
                 st3(P + 3 * k, sel(upd, cur + d, cur));
                 if (k > 1) cur = sel(upd, prev - d, prev);
-                finite = finite & (~upd | isFiniteLane(lk));
+                finite = finite & (~upd | isFiniteLane(mu));
             }
         }
         const Mk finiteBail = live & ~finite;
