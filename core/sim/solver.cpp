@@ -7,6 +7,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -196,18 +197,42 @@ ShapeKernel chooseShapeKernel() {
     return &generic::kernel;
 }
 
-/// Per-thread scratch of the shape kernel, grown to the longest pack seen.
-struct ShapeScratch {
+/// Per-thread scratch of one pack's substep, grown to the longest pack seen. Per-point
+/// quantities of a lane are at [k * kPackLanes + lane].
+struct PackScratch {
     std::vector<Lane8> buf;
+    std::vector<Vec3d> corr;           // FTL corrections
+    std::vector<Vec3d> contactN;       // contact normals
+    std::vector<double> contactPush;   // normal distance the contact push moved a point / dt
+    std::vector<int32_t> contactWhich; // collider index, -1 = no contact this substep
     ShapeWork bind(uint32_t points) {
         const size_t n = points;
         if (buf.size() < 17 * n) buf.resize(17 * n);
+        if (corr.size() < n * kPackLanes) {
+            corr.resize(n * kPackLanes);
+            contactN.resize(n * kPackLanes);
+            contactPush.resize(n * kPackLanes);
+            contactWhich.resize(n * kPackLanes);
+        }
         Lane8* b = buf.data();
         ShapeWork w{};
         w.p = b; w.cur = b + 3 * n; w.lambda = b + 6 * n; w.backup = b + 9 * n;
         w.dir = b + 12 * n; w.cp = b + 15 * n; w.dp = b + 16 * n;
         return w;
     }
+};
+
+/// Constants of one substep.
+struct SubstepConsts {
+    RigidTransform rootT;
+    double dt = 0, ease = 1, tNow = 0;
+    bool collide = false, hairHair = false;
+    double dragFactor = 1;     // implicit drag per substep
+    double keep = 1;           // damping: fraction of the relative velocity kept per substep
+    bool dftl = false;         // pure DFTL velocity correction (no length projection)
+    bool shape = false;        // any shape term or the length projection
+    bool local = false;        // local shape or length projection (the kernel runs)
+    ShapeStep step;
 };
 
 }  // namespace
@@ -220,11 +245,6 @@ struct Solver::Impl {
     std::vector<Vec3d> restSeg;     // [points] rest segment vector ending at the point
     std::vector<double> restLen;    // [points]
     std::vector<Vec3d> x, v, vOut;  // state: positions, internal velocities, reported velocities
-    std::vector<Vec3d> corr;        // scratch: FTL corrections
-    std::vector<Vec3d> contactN;    // contact normal per point
-    std::vector<double> contactPush;  // normal distance the contact push moved the point / dt
-    std::vector<int32_t> contactWhich;  // collider index, -1 = no contact this substep
-    std::vector<int64_t> strandContacts;
     std::vector<uint8_t> easing;    // 1 while a point that started inside a collider eases out
     bool easeChecked = false;
     RigidTransform root;
@@ -236,7 +256,6 @@ struct Solver::Impl {
     std::vector<Lane8> packRestSeg;     // [3 pack points]
     std::vector<Lane8> packRestLen;     // [pack points]
     std::vector<Lane8> packInvRestLen;  // [pack points]
-    std::vector<Lane8> pl;          // [3 pack points] predicted positions of the substep
     ShapeKernel shapeKernel = nullptr;
     int shapeIterations = 1;        // shape sweeps per substep
     int64_t frame = 0, step = 0;
@@ -275,8 +294,7 @@ struct Solver::Impl {
                               });
         });
     }
-    /// The predicted positions of pack `pk` (lane-major: point k of lane l at getP(P, k, l)).
-    Lane8* packP(const ShapePack& pk) { return pl.data() + 3 * pk.restBase; }
+    /// Point k of lane l of lane-major positions P.
     static Vec3d getP(const Lane8* P, uint32_t k, uint32_t l) {
         const Lane8* e = P + 3 * size_t(k);
         return {e[0].v[l], e[1].v[l], e[2].v[l]};
@@ -290,7 +308,14 @@ struct Solver::Impl {
 
     void buildPacks();
     void substep(const RigidTransform& rootT, double dt, double ease, Progress* progress);
-    void shapeStage(const RigidTransform& rootT, double dt);
+    // The stages of one substep for one pack (PackScratch holds what they pass on).
+    void predictPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
+                     const SubstepConsts& c);
+    void shapePackStage(const ShapePack& pk, const ShapeWork& w, const SubstepConsts& c);
+    int64_t followPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
+                       const SubstepConsts& c);
+    void velocityPack(const ShapePack& pk, const ShapeWork& w, const PackScratch& sc,
+                      const SubstepConsts& c);
 };
 
 // Packs of kPackLanes consecutive strands and their rest data in lane-major order. The
@@ -322,7 +347,6 @@ void Solver::Impl::buildPacks() {
     packRestSeg.assign(3 * base, Lane8{});
     packRestLen.assign(base, Lane8{});
     packInvRestLen.assign(base, Lane8{});
-    pl.assign(3 * base, Lane8{});
     for (const ShapePack& pk : packs)
         for (uint32_t l = 0; l < pk.lanes; ++l) {
             const uint32_t a = offsets[pk.first + l], n = offsets[pk.first + l + 1] - a;
@@ -374,11 +398,6 @@ Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresP
     for (size_t i = 0; i < n; ++i) m.x[i] = m.root.apply(m.rest[i]);
     m.v.assign(n, Vec3d());
     m.vOut.assign(n, Vec3d());
-    m.corr.assign(n, Vec3d());
-    m.contactN.assign(n, Vec3d());
-    m.contactPush.assign(n, 0.0);
-    m.contactWhich.assign(n, -1);
-    m.strandContacts.assign(m.strands(), 0);
 
     const double u = 1.0 / metresPerUnit;  // scene units per metre
     m.gravity = params.gravity * u;
@@ -523,11 +542,27 @@ void Solver::stepFrame(const RigidTransform& rootTransformIn,
     m.stats.totalMs += msSince(tFrame);
 }
 
-// Step 3 of the substep, pack by pack (the scheme is described above ShapePack).
-void Solver::Impl::shapeStage(const RigidTransform& rootT, double dt) {
-    const int chainIters = params.constraintIterations;
-    if (!(globalWeight > 0 || bend || chainIters > 0)) return;
-    ShapeStep st;
+// One substep: the hair-hair grid from the start-of-substep state, then, pack by pack in one
+// parallel pass (nothing couples strands within a substep once the grid is built), forces and
+// prediction, shape, follow-the-leader with collisions, velocities. The stage times are taken
+// per pack and thread and scaled so that they add up to the pass's wall time.
+void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
+                           Progress* progress) {
+    const SimParams& P = params;
+    SubstepConsts c;
+    c.rootT = rootT;
+    c.dt = dt;
+    c.ease = ease;
+    c.tNow = time + dt;
+    c.hairHair = P.hairHair && (P.hairFriction > 0 || P.hairRepulsion > 0);
+    c.collide = colliders && !colliders->empty();
+    c.dragFactor = 1.0 / (1.0 + P.drag * dt);
+    c.keep = std::pow(P.damping, 1.0 / P.substeps);
+    c.dftl = P.constraintIterations == 0;
+    const int chainIters = P.constraintIterations;
+    c.shape = globalWeight > 0 || bend || chainIters > 0;
+    c.local = bend || chainIters > 0;
+    ShapeStep& st = c.step;
     st.rootRotation = rootT.rotation;
     st.bend = bend;
     st.damped = bend && bendDamping > 0;
@@ -537,53 +572,10 @@ void Solver::Impl::shapeStage(const RigidTransform& rootT, double dt) {
     st.invDenominator2 = 1.0 / ((1 + st.gamma) * 2.0 + st.alphaTilde);
     st.sweeps = shapeIterations;
     st.chainIterations = chainIters;
-    const bool local = bend || chainIters > 0;
-    arena->execute([&] {
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, packs.size(), 8),
-                          [&](const tbb::blocked_range<size_t>& r) {
-            thread_local ShapeScratch scratch;
-            for (size_t j = r.begin(); j != r.end(); ++j) {
-                const ShapePack& pk = packs[j];
-                Lane8* P = packP(pk);
-                if (globalWeight > 0)
-                    for (uint32_t l = 0; l < pk.lanes; ++l) {
-                        const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
-                        for (uint32_t k = 1; k < b - a; ++k) {
-                            const Vec3d q = getP(P, k, l);
-                            setP(P, k, l, q + (rootT.apply(rest[a + k]) - q) * globalWeight);
-                        }
-                    }
-                if (!local || pk.points < 2) continue;
-                ShapeWork w = scratch.bind(pk.points);
-                w.p = P;
-                w.restSeg = packRestSeg.data() + 3 * pk.restBase;
-                w.restLen = packRestLen.data() + pk.restBase;
-                w.invRestLen = packInvRestLen.data() + pk.restBase;
-                if (st.damped) {
-                    // x_i - x_(i-1) of the start of the substep; zeros past a strand's end.
-                    const uint32_t n = pk.points;
-                    if (!pk.full) std::fill(w.cur, w.cur + 3 * n, Lane8{});
-                    for (uint32_t l = 0; l < pk.lanes; ++l) {
-                        const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
-                        for (uint32_t k = 1; k < b - a; ++k)
-                            setP(w.cur, k, l, x[a + k] - x[a + k - 1]);
-                    }
-                }
-                shapeKernel(pk, w, st);
-            }
-        });
-    });
-}
-
-void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
-                           Progress* progress) {
-    const SimParams& P = params;
-    const bool hairHair = P.hairHair && (P.hairFriction > 0 || P.hairRepulsion > 0);
-    const bool collide = colliders && !colliders->empty();
 
     // Hair-hair grid from the state at the start of the substep.
     auto t0 = Clock::now();
-    if (hairHair) {
+    if (c.hairHair) {
         bool grew = false;
         arena->execute([&] { grew = grid.build(x, vOut, gridCell, maxSpeed, int64_t(2) << 20); });
         if (grew && progress)
@@ -593,26 +585,64 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     }
     stats.hairHairMs += msSince(t0);
 
-    // 1-2. Roots, forces, prediction.
     t0 = Clock::now();
-    const double dragFactor = 1.0 / (1.0 + P.drag * dt);
-    const double tNow = time + dt;
+    std::atomic<int64_t> stageNs[4] = {};
+    std::atomic<int64_t> contacts{0};
     forPacks([&](size_t j) {
-      const ShapePack& pk = packs[j];
-      Lane8* Pp = packP(pk);
-      for (uint32_t l = 0; l < pk.lanes; ++l) {
+        thread_local PackScratch scratch;
+        const ShapePack& pk = packs[j];
+        const ShapeWork w = scratch.bind(pk.points);
+        const auto c0 = Clock::now();
+        predictPack(pk, w, scratch, c);
+        const auto c1 = Clock::now();
+        if (c.shape) shapePackStage(pk, w, c);
+        const auto c2 = Clock::now();
+        const int64_t n = followPack(pk, w, scratch, c);
+        const auto c3 = Clock::now();
+        velocityPack(pk, w, scratch, c);
+        const auto c4 = Clock::now();
+        auto ns = [](Clock::duration d) {
+            return int64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(d).count());
+        };
+        stageNs[0].fetch_add(ns(c1 - c0), std::memory_order_relaxed);
+        stageNs[1].fetch_add(ns(c2 - c1), std::memory_order_relaxed);
+        stageNs[2].fetch_add(ns(c3 - c2), std::memory_order_relaxed);
+        stageNs[3].fetch_add(ns(c4 - c3), std::memory_order_relaxed);
+        if (n) contacts.fetch_add(n, std::memory_order_relaxed);
+    });
+    const double wall = msSince(t0);
+    double sum = 0;
+    for (auto& t : stageNs) sum += double(t.load());
+    const double scale = sum > 0 ? wall / sum : 0;
+    stats.predictMs += double(stageNs[0].load()) * scale;
+    stats.shapeMs += double(stageNs[1].load()) * scale;
+    stats.projectMs += double(stageNs[2].load()) * scale;
+    stats.velocityMs += double(stageNs[3].load()) * scale;
+    stats.contacts += contacts.load();
+}
+
+// 1-2. Roots, forces, prediction: velocities into v, predicted positions into w.p (and, for
+// the bend damping, the start-of-substep segments into w.cur).
+void Solver::Impl::predictPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
+                               const SubstepConsts& c) {
+    const double dt = c.dt;
+    const uint32_t np = pk.points;
+    if (!pk.full) {
+        std::fill(w.p, w.p + 3 * np, Lane8{});
+        if (c.step.damped) std::fill(w.cur, w.cur + 3 * np, Lane8{});
+    }
+    for (uint32_t l = 0; l < pk.lanes; ++l) {
         const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
         if (a == b) continue;
-        const Vec3d r = rootT.apply(rest[a]);
-        setP(Pp, 0, l, r);
-        corr[a] = Vec3d();
+        setP(w.p, 0, l, c.rootT.apply(rest[a]));
+        sc.corr[l] = Vec3d();
         for (uint32_t i = a + 1; i < b; ++i) {
             Vec3d vi = v[i] + gravity * dt;
             Vec3d air = wind;
             if (turbulence > 0)
-                air += turbulenceField(x[i] * mpu, tNow, P.turbulenceFrequency) * turbulence;
-            vi = air + (vi - air) * dragFactor;
-            if (hairHair) {
+                air += turbulenceField(x[i] * mpu, c.tNow, params.turbulenceFrequency) * turbulence;
+            vi = air + (vi - air) * c.dragFactor;
+            if (c.hairHair) {
                 double rho;
                 Vec3d gv, grad;
                 grid.sample(x[i], &rho, &gv, &grad);
@@ -634,39 +664,56 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
             }
             vi = clampLength(vi, maxSpeed);
             v[i] = vi;
-            setP(Pp, i - a, l, x[i] + vi * dt);
+            setP(w.p, i - a, l, x[i] + vi * dt);
         }
-      }
-    });
-    stats.predictMs += msSince(t0);
+        if (c.step.damped)
+            for (uint32_t i = a + 1; i < b; ++i) setP(w.cur, i - a, l, x[i] - x[i - 1]);
+    }
+}
 
-    // 3. Shape: global pull toward the carried rest pose, then sweeps of local constraints in the
-    // parent segment's frame, both compliant (XPBD), each sweep followed by the mass-weighted
-    // length projection.
-    t0 = Clock::now();
-    shapeStage(rootT, dt);
-    stats.shapeMs += msSince(t0);
-
-    // 4. Follow-the-leader with collision response inside the sweep. The strands of a pack go
-    // point by point side by side: each strand's chain is sequential, eight of them overlap.
-    t0 = Clock::now();
-    forPacks([&](size_t j) {
-        const ShapePack& pk = packs[j];
-        Lane8* Pp = packP(pk);
-        int64_t contacts[kPackLanes] = {};
-        uint32_t first[kPackLanes], count[kPackLanes];
+// 3. Shape: global pull toward the carried rest pose, then sweeps of local constraints in the
+// parent segment's frame, both compliant (XPBD), each sweep followed by the mass-weighted
+// length projection (the scheme is described above ShapePack).
+void Solver::Impl::shapePackStage(const ShapePack& pk, const ShapeWork& wIn,
+                                  const SubstepConsts& c) {
+    if (globalWeight > 0)
         for (uint32_t l = 0; l < pk.lanes; ++l) {
-            first[l] = offsets[pk.first + l];
-            count[l] = offsets[pk.first + l + 1] - first[l];
-            if (count[l] > 0) contactWhich[first[l]] = -1;
+            const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
+            for (uint32_t k = 1; k < b - a; ++k) {
+                const Vec3d q = getP(wIn.p, k, l);
+                setP(wIn.p, k, l, q + (c.rootT.apply(rest[a + k]) - q) * globalWeight);
+            }
         }
-        for (uint32_t k = 1; k < pk.points; ++k) {
-          for (uint32_t l = 0; l < pk.lanes; ++l) {
-            if (k >= count[l]) continue;
-            const uint32_t i = first[l] + k;
-            const Vec3d parent = getP(Pp, k - 1, l);
+    if (!c.local || pk.points < 2) return;
+    ShapeWork w = wIn;
+    w.restSeg = packRestSeg.data() + 3 * pk.restBase;
+    w.restLen = packRestLen.data() + pk.restBase;
+    w.invRestLen = packInvRestLen.data() + pk.restBase;
+    shapeKernel(pk, w, c.step);
+}
+
+// 4. Follow-the-leader with collision response inside the sweep. The strands of a pack go
+// point by point side by side: each strand's chain is sequential, eight of them overlap.
+// Returns the particles in contact.
+int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
+                                 const SubstepConsts& c) {
+    Lane8* Pp = w.p;
+    const RigidTransform& rootT = c.rootT;
+    int64_t contacts = 0;
+    uint32_t first[kPackLanes], count[kPackLanes];
+    for (uint32_t l = 0; l < pk.lanes; ++l) {
+        first[l] = offsets[pk.first + l];
+        count[l] = offsets[pk.first + l + 1] - first[l];
+        sc.contactWhich[l] = -1;
+    }
+    for (uint32_t pt = 1; pt < pk.points; ++pt) {
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            if (pt >= count[l]) continue;
+            const uint32_t i = first[l] + pt;
+            const size_t e = size_t(pt) * kPackLanes + l;
+            const Vec3d parent = getP(Pp, pt - 1, l);
             const double L = restLen[i];
-            const Vec3d before = getP(Pp, k, l);
+            const Vec3d before = getP(Pp, pt, l);
             // Fallback direction for a particle that landed on its parent: the old segment,
             // then the rest segment carried by the root (each tried only when needed).
             Vec3d dir;
@@ -681,10 +728,10 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
             }
             Vec3d q = parent + dir * L;
             const Vec3d qFree = q;
-            contactWhich[i] = -1;
-            if (collide) {
-                const bool eased = ease < 1 && !easing.empty() && easing[i];
-                const double w = eased ? ease : 1.0;
+            sc.contactWhich[e] = -1;
+            if (c.collide) {
+                const bool eased = c.ease < 1 && !easing.empty() && easing[i];
+                const double w = eased ? c.ease : 1.0;
                 // Project onto the part of the length sphere about the parent that lies outside
                 // the collider's tangent plane (offset by the margin); repeat for curvature.
                 const int tries = L > 0 ? (eased ? 1 : 6) : 0;
@@ -696,8 +743,8 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                         if (k == 0 && eased) easing[i] = 0;  // out: an ordinary point again
                         break;
                     }
-                    contactWhich[i] = which;
-                    contactN[i] = n;
+                    sc.contactWhich[e] = which;
+                    sc.contactN[e] = n;
                     const Vec3d onPlane = q + n * ((margin - d) * w);
                     const double h = dot(n, onPlane - parent) / L;  // needed cos(u, n)
                     const Vec3d u = (q - parent) / L;
@@ -708,60 +755,51 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                     ut = normalizedOr(ut, Vec3d(1, 0, 0));
                     const double hh = std::max(h, -1.0);
                     // Nudge a hair past the plane so the next query sees it outside.
-                    const double c = std::min(1.0, hh + 1e-9);
-                    q = parent + (ut * std::sqrt(std::max(0.0, 1 - c * c)) + n * c) * L;
+                    const double cosU = std::min(1.0, hh + 1e-9);
+                    q = parent + (ut * std::sqrt(std::max(0.0, 1 - cosU * cosU)) + n * cosU) * L;
                 }
-                if (contactWhich[i] >= 0) {
-                    ++contacts[l];
-                    contactPush[i] = std::max(0.0, dot(q - qFree, contactN[i])) / dt;
+                if (sc.contactWhich[e] >= 0) {
+                    ++contacts;
+                    sc.contactPush[e] = std::max(0.0, dot(q - qFree, sc.contactN[e])) / c.dt;
                 }
             }
-            setP(Pp, k, l, q);
-            corr[i] = q - before;
-          }
+            setP(Pp, pt, l, q);
+            sc.corr[e] = q - before;
         }
-        for (uint32_t l = 0; l < pk.lanes; ++l) strandContacts[pk.first + l] = contacts[l];
-    });
-    stats.projectMs += msSince(t0);
+    }
+    return contacts;
+}
 
-    // 5. Velocities.
-    t0 = Clock::now();
-    const double keep = std::pow(P.damping, 1.0 / P.substeps);
-    const bool dftl = P.constraintIterations == 0;
-    const double mu = P.friction;
-    forPacks([&](size_t j) {
-        const ShapePack& pk = packs[j];
-        const Lane8* Pp = packP(pk);
-        uint32_t first[kPackLanes], count[kPackLanes];
-        for (uint32_t l = 0; l < pk.lanes; ++l) {
-            const uint32_t a = offsets[pk.first + l];
-            first[l] = a;
-            count[l] = offsets[pk.first + l + 1] - a;
-            if (count[l] == 0) continue;
-            const Vec3d pa = getP(Pp, 0, l);
-            vOut[a] = (pa - x[a]) / dt;
-            v[a] = vOut[a];
-            x[a] = pa;
-        }
-        for (uint32_t l = 0; l < pk.lanes; ++l) {
-          for (uint32_t k = 1; k < count[l]; ++k) {
-            const uint32_t i = first[l] + k;
-            const Vec3d pi = getP(Pp, k, l);
+// 5. Velocities, damping, contact friction; the state moves to the new positions.
+void Solver::Impl::velocityPack(const ShapePack& pk, const ShapeWork& w, const PackScratch& sc,
+                                const SubstepConsts& c) {
+    const double dt = c.dt, keep = c.keep, mu = params.friction;
+    for (uint32_t l = 0; l < pk.lanes; ++l) {
+        const uint32_t a = offsets[pk.first + l], cnt = offsets[pk.first + l + 1] - a;
+        if (cnt == 0) continue;
+        const Vec3d pa = getP(w.p, 0, l);
+        vOut[a] = (pa - x[a]) / dt;
+        v[a] = vOut[a];
+        x[a] = pa;
+        for (uint32_t k = 1; k < cnt; ++k) {
+            const uint32_t i = a + k;
+            const size_t e = size_t(k) * kPackLanes + l;
+            const Vec3d pi = getP(w.p, k, l);
             const Vec3d moved = (pi - x[i]) / dt;
             Vec3d vi = moved;
             // Pure DFTL: what FTL gave the child, the parent loses (with the mass-weighted
             // projection first, FTL's correction is round-off or a collider's push).
-            if (dftl && k + 1 < count[l]) vi -= corr[i + 1] / dt;
-            if (contactWhich[i] >= 0) {
-                const Vec3d& n = contactN[i];
-                const Vec3d vc = colliders->surfaceVelocity(contactWhich[i], pi, dt);
+            if (c.dftl && k + 1 < cnt) vi -= sc.corr[e + kPackLanes] / dt;
+            if (sc.contactWhich[e] >= 0) {
+                const Vec3d& n = sc.contactN[e];
+                const Vec3d vc = colliders->surfaceVelocity(sc.contactWhich[e], pi, dt);
                 const Vec3d rel = vi - vc;
                 const double vn = dot(rel, n);
                 Vec3d vt = rel - n * vn;
                 const double vtl = length(vt);
                 // Coulomb: the tangential speed lost is at most mu times the normal speed
                 // the push removed (approach speed), whatever the substep.
-                const double jn = contactPush[i] + std::max(0.0, -vn);
+                const double jn = sc.contactPush[e] + std::max(0.0, -vn);
                 if (vtl > 1e-300) vt *= std::max(0.0, 1.0 - mu * jn / vtl);
                 // Normal component: move with the surface (no bounce, no launch).
                 vi = vc + vt;
@@ -771,11 +809,8 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
             v[i] = clampLength(vi, maxSpeed);
             vOut[i] = clampLength(moved, maxSpeed);
             x[i] = pi;
-          }
         }
-    });
-    for (int64_t c : strandContacts) stats.contacts += c;
-    stats.velocityMs += msSince(t0);
+    }
 }
 
 const std::vector<Vec3d>& Solver::positions() const { return mImpl->x; }

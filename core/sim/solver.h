@@ -11,8 +11,9 @@
 //
 // Build once, step many: a Solver is made from the rest groom and the parameters, then
 // stepFrame() advances one frame at a time. State is double precision (scenes sit up to 10^4
-// units from the origin). Work is parallel over strands only, and the hair-hair grid is summed
-// in fixed point, so results are bit-identical for any thread count.
+// units from the origin). Work is parallel over strands only (in fixed groups of eight, whose
+// shape stage runs in SIMD lanes, one strand per lane), and the hair-hair grid is summed in
+// fixed point, so results are bit-identical for any thread count and instruction set.
 //
 // One substep of length dt, per strand (root = point 0, kinematic):
 //  1. root to its interpolated transform (translation linearly, rotation by slerp);
@@ -57,11 +58,14 @@
 namespace hairsr {
 
 /// Cumulative wall times (milliseconds) and counters since construction or resetStats().
+/// Prediction, shape, follow-the-leader and velocities run in one parallel pass per substep
+/// (strand by strand groups); their times are measured per group and thread and scaled so
+/// that the four add up to the wall time of that pass.
 struct SolverStats {
     double rootsMs = 0;        ///< roots, colliders, teleport checks
     double predictMs = 0;      ///< forces, drag, wind, prediction (and the hair-hair blend)
     double hairHairMs = 0;     ///< building the velocity/density grid
-    double shapeMs = 0;        ///< global and local shape constraints
+    double shapeMs = 0;        ///< global and local shape constraints, length projection
     double projectMs = 0;      ///< follow-the-leader projection including collision queries
     double velocityMs = 0;     ///< velocity update, contact friction
     double totalMs = 0;        ///< all of stepFrame()
