@@ -625,7 +625,13 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
 // the bend damping, the start-of-substep segments into w.cur).
 void Solver::Impl::predictPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
                                const SubstepConsts& c) {
-    const double dt = c.dt;
+    // Constants in locals and restrict pointers: the stores below cannot alias them.
+    const double dt = c.dt, dragFactor = c.dragFactor, maxSp = maxSpeed, turb = turbulence;
+    const Vec3d g = gravity, wnd = wind;
+    const bool hh = c.hairHair;
+    const Vec3d* __restrict X = x.data();
+    Vec3d* __restrict V = v.data();
+    Lane8* __restrict Pw = w.p;
     const uint32_t np = pk.points;
     if (!pk.full) {
         std::fill(w.p, w.p + 3 * np, Lane8{});
@@ -634,18 +640,18 @@ void Solver::Impl::predictPack(const ShapePack& pk, const ShapeWork& w, PackScra
     for (uint32_t l = 0; l < pk.lanes; ++l) {
         const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
         if (a == b) continue;
-        setP(w.p, 0, l, c.rootT.apply(rest[a]));
+        setP(Pw, 0, l, c.rootT.apply(rest[a]));
         sc.corr[l] = Vec3d();
         for (uint32_t i = a + 1; i < b; ++i) {
-            Vec3d vi = v[i] + gravity * dt;
-            Vec3d air = wind;
-            if (turbulence > 0)
-                air += turbulenceField(x[i] * mpu, c.tNow, params.turbulenceFrequency) * turbulence;
-            vi = air + (vi - air) * c.dragFactor;
-            if (c.hairHair) {
+            Vec3d vi = V[i] + g * dt;
+            Vec3d air = wnd;
+            if (turb > 0)
+                air += turbulenceField(X[i] * mpu, c.tNow, params.turbulenceFrequency) * turb;
+            vi = air + (vi - air) * dragFactor;
+            if (hh) {
                 double rho;
                 Vec3d gv, grad;
-                grid.sample(x[i], &rho, &gv, &grad);
+                grid.sample(X[i], &rho, &gv, &grad);
                 if (rho > 1e-9) {
                     vi += (gv - vi) * hairFrictionStep;
                     if (hairRepulsion > 0) {
@@ -662,12 +668,12 @@ void Solver::Impl::predictPack(const ShapePack& pk, const ShapeWork& w, PackScra
                     }
                 }
             }
-            vi = clampLength(vi, maxSpeed);
-            v[i] = vi;
-            setP(w.p, i - a, l, x[i] + vi * dt);
+            vi = clampLength(vi, maxSp);
+            V[i] = vi;
+            setP(Pw, i - a, l, X[i] + vi * dt);
         }
         if (c.step.damped)
-            for (uint32_t i = a + 1; i < b; ++i) setP(w.cur, i - a, l, x[i] - x[i - 1]);
+            for (uint32_t i = a + 1; i < b; ++i) setP(w.cur, i - a, l, X[i] - X[i - 1]);
     }
 }
 
@@ -697,14 +703,19 @@ void Solver::Impl::shapePackStage(const ShapePack& pk, const ShapeWork& wIn,
 // Returns the particles in contact.
 int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
                                  const SubstepConsts& c) {
-    Lane8* Pp = w.p;
-    const RigidTransform& rootT = c.rootT;
+    Lane8* __restrict Pp = w.p;
+    const RigidTransform rootT = c.rootT;
+    const bool collide = c.collide;
+    const Vec3d* __restrict X = x.data();
+    const double* __restrict RL = restLen.data();
+    Vec3d* __restrict corrOut = sc.corr.data();
+    int32_t* __restrict contactOf = sc.contactWhich.data();
     int64_t contacts = 0;
     uint32_t first[kPackLanes], count[kPackLanes];
     for (uint32_t l = 0; l < pk.lanes; ++l) {
         first[l] = offsets[pk.first + l];
         count[l] = offsets[pk.first + l + 1] - first[l];
-        sc.contactWhich[l] = -1;
+        contactOf[l] = -1;
     }
     for (uint32_t pt = 1; pt < pk.points; ++pt) {
         for (uint32_t l = 0; l < pk.lanes; ++l) {
@@ -712,7 +723,7 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
             const uint32_t i = first[l] + pt;
             const size_t e = size_t(pt) * kPackLanes + l;
             const Vec3d parent = getP(Pp, pt - 1, l);
-            const double L = restLen[i];
+            const double L = RL[i];
             const Vec3d before = getP(Pp, pt, l);
             // Fallback direction for a particle that landed on its parent: the old segment,
             // then the rest segment carried by the root (each tried only when needed).
@@ -722,14 +733,14 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
             if (segLen > 1e-30) {
                 dir = seg / segLen;
             } else {
-                dir = normalizedOr(x[i] - x[i - 1], Vec3d());
+                dir = normalizedOr(X[i] - X[i - 1], Vec3d());
                 if (dir == Vec3d())
                     dir = normalizedOr(rootT.applyVector(restSeg[i]), Vec3d(0, -1, 0));
             }
             Vec3d q = parent + dir * L;
             const Vec3d qFree = q;
-            sc.contactWhich[e] = -1;
-            if (c.collide) {
+            contactOf[e] = -1;
+            if (collide) {
                 const bool eased = c.ease < 1 && !easing.empty() && easing[i];
                 const double w = eased ? c.ease : 1.0;
                 // Project onto the part of the length sphere about the parent that lies outside
@@ -743,7 +754,7 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
                         if (k == 0 && eased) easing[i] = 0;  // out: an ordinary point again
                         break;
                     }
-                    sc.contactWhich[e] = which;
+                    contactOf[e] = which;
                     sc.contactN[e] = n;
                     const Vec3d onPlane = q + n * ((margin - d) * w);
                     const double h = dot(n, onPlane - parent) / L;  // needed cos(u, n)
@@ -758,13 +769,13 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
                     const double cosU = std::min(1.0, hh + 1e-9);
                     q = parent + (ut * std::sqrt(std::max(0.0, 1 - cosU * cosU)) + n * cosU) * L;
                 }
-                if (sc.contactWhich[e] >= 0) {
+                if (contactOf[e] >= 0) {
                     ++contacts;
                     sc.contactPush[e] = std::max(0.0, dot(q - qFree, sc.contactN[e])) / c.dt;
                 }
             }
             setP(Pp, pt, l, q);
-            sc.corr[e] = q - before;
+            corrOut[e] = q - before;
         }
     }
     return contacts;
@@ -773,26 +784,32 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
 // 5. Velocities, damping, contact friction; the state moves to the new positions.
 void Solver::Impl::velocityPack(const ShapePack& pk, const ShapeWork& w, const PackScratch& sc,
                                 const SubstepConsts& c) {
-    const double dt = c.dt, keep = c.keep, mu = params.friction;
+    const double dt = c.dt, keep = c.keep, mu = params.friction, maxSp = maxSpeed;
+    const bool dftl = c.dftl;
+    Vec3d* __restrict X = x.data();
+    Vec3d* __restrict V = v.data();
+    Vec3d* __restrict VO = vOut.data();
+    const Lane8* __restrict Pw = w.p;
+    const int32_t* __restrict contactOf = sc.contactWhich.data();
     for (uint32_t l = 0; l < pk.lanes; ++l) {
         const uint32_t a = offsets[pk.first + l], cnt = offsets[pk.first + l + 1] - a;
         if (cnt == 0) continue;
-        const Vec3d pa = getP(w.p, 0, l);
-        vOut[a] = (pa - x[a]) / dt;
-        v[a] = vOut[a];
-        x[a] = pa;
+        const Vec3d pa = getP(Pw, 0, l);
+        VO[a] = (pa - X[a]) / dt;
+        V[a] = VO[a];
+        X[a] = pa;
         for (uint32_t k = 1; k < cnt; ++k) {
             const uint32_t i = a + k;
             const size_t e = size_t(k) * kPackLanes + l;
-            const Vec3d pi = getP(w.p, k, l);
-            const Vec3d moved = (pi - x[i]) / dt;
+            const Vec3d pi = getP(Pw, k, l);
+            const Vec3d moved = (pi - X[i]) / dt;
             Vec3d vi = moved;
             // Pure DFTL: what FTL gave the child, the parent loses (with the mass-weighted
             // projection first, FTL's correction is round-off or a collider's push).
-            if (c.dftl && k + 1 < cnt) vi -= sc.corr[e + kPackLanes] / dt;
-            if (sc.contactWhich[e] >= 0) {
+            if (dftl && k + 1 < cnt) vi -= sc.corr[e + kPackLanes] / dt;
+            if (contactOf[e] >= 0) {
                 const Vec3d& n = sc.contactN[e];
-                const Vec3d vc = colliders->surfaceVelocity(sc.contactWhich[e], pi, dt);
+                const Vec3d vc = colliders->surfaceVelocity(contactOf[e], pi, dt);
                 const Vec3d rel = vi - vc;
                 const double vn = dot(rel, n);
                 Vec3d vt = rel - n * vn;
@@ -805,10 +822,10 @@ void Solver::Impl::velocityPack(const ShapePack& pk, const ShapeWork& w, const P
                 vi = vc + vt;
             }
             // Damping: velocity relative to the parent keeps a fraction s_damping per frame.
-            if (keep < 1) vi = v[i - 1] + (vi - v[i - 1]) * keep;
-            v[i] = clampLength(vi, maxSpeed);
-            vOut[i] = clampLength(moved, maxSpeed);
-            x[i] = pi;
+            if (keep < 1) vi = V[i - 1] + (vi - V[i - 1]) * keep;
+            V[i] = clampLength(vi, maxSp);
+            VO[i] = clampLength(moved, maxSp);
+            X[i] = pi;
         }
     }
 }
