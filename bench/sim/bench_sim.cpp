@@ -7,9 +7,10 @@
 //                    [--frames 3] [--repeats 3] [--threads 0] [--constraint-iterations N]
 //                    [--collisions none,sphere,mesh] [--hair-hair off,on]
 //
-// Besides ms per frame and the per-stage milliseconds it prints the shape stage and the whole
-// frame in nanoseconds per point and substep (wall time x threads is not taken: these are the
-// wall times the solver reports, divided by points x substeps).
+// Besides wall ms per frame and the per-stage milliseconds (the solver's SolverStats) it prints
+// the process CPU time per frame (all threads; on a loaded machine the wall time of one run
+// includes the time the process waited for a core, its CPU time much less so) and the shape
+// stage and the whole frame in nanoseconds per point and substep of wall time.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -21,6 +22,8 @@
 #include <string>
 #include <thread>
 #include <vector>
+
+#include <time.h>
 
 #include "core/collide/analytic.h"
 #include "core/collide/mesh_level_set.h"
@@ -54,6 +57,13 @@ std::vector<int> parseList(const char* s) {
     std::string item;
     while (std::getline(ss, item, ',')) out.push_back(std::atoi(item.c_str()));
     return out;
+}
+
+// CPU time of the whole process (all threads), milliseconds.
+double processCpuMs() {
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
 double median(std::vector<double> v) {
@@ -133,8 +143,8 @@ int main(int argc, char** argv) {
                 loadAverage().c_str());
     std::printf("| strands | samples | substeps | collisions | hair-hair | ms/frame (median) | "
                 "predict | hair-hair grid | shape | FTL+collide | velocity | shape ns/pt-step | "
-                "frame ns/pt-step |\n");
-    std::printf("|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
+                "frame ns/pt-step | CPU ms/frame (median) |\n");
+    std::printf("|---:|---:|---:|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     const char* collNames[] = {"none", "sphere+capsule", "mesh (VDB, 2 mm)"};
     TriMesh head = icosphereMesh({}, 0.1, 4);
     head.name = "head";
@@ -150,7 +160,7 @@ int main(int argc, char** argv) {
                     p.hairHair = hh == 1;
                     p.hairRepulsion = 0.2;
                     p.gridCell = 0.01;
-                    std::vector<double> perFrame;
+                    std::vector<double> perFrame, cpuPerFrame;
                     SolverStats sum;
                     for (int r = 0; r < repeats; ++r) {
                         ColliderSet cs;
@@ -169,12 +179,14 @@ int main(int argc, char** argv) {
                         };
                         sim.stepFrame(headAt(1), std::vector<RigidTransform>(cs.size(), headAt(1)));
                         sim.resetStats();
+                        const double cpu0 = processCpuMs();
                         const auto t0 = std::chrono::steady_clock::now();
                         for (int f = 2; f < 2 + frames; ++f)
                             sim.stepFrame(headAt(f), std::vector<RigidTransform>(cs.size(), headAt(f)));
                         const double ms = std::chrono::duration<double, std::milli>(
                                               std::chrono::steady_clock::now() - t0).count();
                         perFrame.push_back(ms / frames);
+                        cpuPerFrame.push_back((processCpuMs() - cpu0) / frames);
                         const SolverStats& s = sim.stats();
                         sum.predictMs += s.predictMs / frames / repeats;
                         sum.hairHairMs += s.hairHairMs / frames / repeats;
@@ -185,11 +197,11 @@ int main(int argc, char** argv) {
                     // ns per point and substep: ms/frame x 1e6 / (points x substeps).
                     const double perPointStep = 1e6 / (double(strands) * samples * substeps);
                     std::printf("| %d | %d | %d | %s | %s | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f "
-                                "| %.1f | %.1f |\n",
+                                "| %.1f | %.1f | %.2f |\n",
                                 strands, samples, substeps, collNames[coll], hh ? "on" : "off",
                                 median(perFrame), sum.predictMs, sum.hairHairMs, sum.shapeMs,
                                 sum.projectMs, sum.velocityMs, sum.shapeMs * perPointStep,
-                                median(perFrame) * perPointStep);
+                                median(perFrame) * perPointStep, median(cpuPerFrame));
                     std::fflush(stdout);
                 }
             }

@@ -727,17 +727,17 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
             const Vec3d before = getP(Pp, pt, l);
             // Fallback direction for a particle that landed on its parent: the old segment,
             // then the rest segment carried by the root (each tried only when needed).
-            Vec3d dir;
             const Vec3d seg = before - parent;
             const double segLen = length(seg);
+            Vec3d q;
             if (segLen > 1e-30) {
-                dir = seg / segLen;
+                q = parent + seg * (L / segLen);
             } else {
-                dir = normalizedOr(X[i] - X[i - 1], Vec3d());
+                Vec3d dir = normalizedOr(X[i] - X[i - 1], Vec3d());
                 if (dir == Vec3d())
                     dir = normalizedOr(rootT.applyVector(restSeg[i]), Vec3d(0, -1, 0));
+                q = parent + dir * L;
             }
-            Vec3d q = parent + dir * L;
             const Vec3d qFree = q;
             contactOf[e] = -1;
             if (collide) {
@@ -784,7 +784,8 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
 // 5. Velocities, damping, contact friction; the state moves to the new positions.
 void Solver::Impl::velocityPack(const ShapePack& pk, const ShapeWork& w, const PackScratch& sc,
                                 const SubstepConsts& c) {
-    const double dt = c.dt, keep = c.keep, mu = params.friction, maxSp = maxSpeed;
+    const double dt = c.dt, invDt = 1.0 / c.dt, keep = c.keep, mu = params.friction;
+    const double maxSp = maxSpeed;
     const bool dftl = c.dftl;
     Vec3d* __restrict X = x.data();
     Vec3d* __restrict V = v.data();
@@ -795,18 +796,19 @@ void Solver::Impl::velocityPack(const ShapePack& pk, const ShapeWork& w, const P
         const uint32_t a = offsets[pk.first + l], cnt = offsets[pk.first + l + 1] - a;
         if (cnt == 0) continue;
         const Vec3d pa = getP(Pw, 0, l);
-        VO[a] = (pa - X[a]) / dt;
+        VO[a] = (pa - X[a]) * invDt;
         V[a] = VO[a];
         X[a] = pa;
+        Vec3d parentV = V[a];  // the parent's new velocity, carried along the strand
         for (uint32_t k = 1; k < cnt; ++k) {
             const uint32_t i = a + k;
             const size_t e = size_t(k) * kPackLanes + l;
             const Vec3d pi = getP(Pw, k, l);
-            const Vec3d moved = (pi - X[i]) / dt;
+            const Vec3d moved = (pi - X[i]) * invDt;
             Vec3d vi = moved;
             // Pure DFTL: what FTL gave the child, the parent loses (with the mass-weighted
             // projection first, FTL's correction is round-off or a collider's push).
-            if (dftl && k + 1 < cnt) vi -= sc.corr[e + kPackLanes] / dt;
+            if (dftl && k + 1 < cnt) vi -= sc.corr[e + kPackLanes] * invDt;
             if (contactOf[e] >= 0) {
                 const Vec3d& n = sc.contactN[e];
                 const Vec3d vc = colliders->surfaceVelocity(contactOf[e], pi, dt);
@@ -822,8 +824,9 @@ void Solver::Impl::velocityPack(const ShapePack& pk, const ShapeWork& w, const P
                 vi = vc + vt;
             }
             // Damping: velocity relative to the parent keeps a fraction s_damping per frame.
-            if (keep < 1) vi = V[i - 1] + (vi - V[i - 1]) * keep;
-            V[i] = clampLength(vi, maxSp);
+            if (keep < 1) vi = parentV + (vi - parentV) * keep;
+            parentV = clampLength(vi, maxSp);
+            V[i] = parentV;
             VO[i] = clampLength(moved, maxSp);
             X[i] = pi;
         }
