@@ -197,8 +197,8 @@ ShapeKernel chooseShapeKernel() {
     return &generic::kernel;
 }
 
-/// Per-thread scratch of one pack's substep, grown to the longest pack seen. Per-point
-/// quantities of a lane are at [k * kPackLanes + lane].
+/// Scratch of one pack's substep, reused for the packs of one task and grown to the longest of
+/// them. Per-point quantities of a lane are at [k * kPackLanes + lane].
 struct PackScratch {
     std::vector<Lane8> buf;
     std::vector<Vec3d> corr;           // FTL corrections
@@ -284,13 +284,15 @@ struct Solver::Impl {
         });
     }
 
-    /// f(j) for every pack j, in parallel (one pack is never split between threads).
+    /// f(j, scratch) for every pack j, in parallel; `scratch` belongs to the task (a run of
+    /// packs on one thread), so nothing a pack calls can reach another pack's scratch.
     template <class F>
     void forPacks(F&& f) {
         arena->execute([&] {
             tbb::parallel_for(tbb::blocked_range<size_t>(0, packs.size(), 8),
                               [&](const tbb::blocked_range<size_t>& r) {
-                                  for (size_t j = r.begin(); j != r.end(); ++j) f(j);
+                                  PackScratch scratch;
+                                  for (size_t j = r.begin(); j != r.end(); ++j) f(j, scratch);
                               });
         });
     }
@@ -588,8 +590,7 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     t0 = Clock::now();
     std::atomic<int64_t> stageNs[4] = {};
     std::atomic<int64_t> contacts{0};
-    forPacks([&](size_t j) {
-        thread_local PackScratch scratch;
+    forPacks([&](size_t j, PackScratch& scratch) {
         const ShapePack& pk = packs[j];
         const ShapeWork w = scratch.bind(pk.points);
         const auto c0 = Clock::now();
