@@ -3,16 +3,20 @@
 // its error string, or an exception escaping it) are translated here into hairsr errors.
 #include "io/mesh/mesh_import.h"
 
+#include <assimp/DefaultIOSystem.h>
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cstring>
-#include <fstream>
+#include <sys/stat.h>
 #include <functional>
 #include <unordered_map>
 
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 
 namespace hairsr {
 
@@ -20,20 +24,130 @@ namespace {
 
 namespace fs = std::filesystem;
 
-void checkReadable(const fs::path& path) {
-    std::error_code ec;
-    if (!fs::exists(path, ec)) throw IoError(path.string() + ": no such file");
-    if (fs::is_directory(path, ec)) throw IoError(path.string() + ": is a directory, not a file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path.string() + ": cannot be opened for reading");
+/// assimp's file access, but refusing anything that is not a regular file: a material
+/// library, texture or buffer that names a FIFO or a device (`mtllib /dev/zero`) must not block
+/// or read forever. assimp reports such a file as one it cannot open.
+class RegularFileIOSystem : public Assimp::DefaultIOSystem {
+public:
+    bool Exists(const char* file) const override {
+        struct stat st;
+        return file && ::stat(file, &st) == 0 && S_ISREG(st.st_mode);
+    }
+    Assimp::IOStream* Open(const char* file, const char* mode = "rb") override {
+        if (!file || !mode) return nullptr;
+        if (std::strchr(mode, 'r') && !Exists(file)) return nullptr;
+        return Assimp::DefaultIOSystem::Open(file, mode);
+    }
+};
+
+/// assimp 5.2 loops forever on a PLY file whose header is cut short (found by fuzzing:
+/// tests/fuzz/corpus/mesh/found-hang-ply-header-without-end.bin). A file that starts like a
+/// PLY file must therefore have a header assimp can finish: printable lines of the PLY
+/// keywords up to an `end_header` line within the first 64 KB.
+void checkPlyHeader(const fs::path& path) {
+    std::FILE* f = openInputFile(path);
+    char buf[65536];
+    const size_t n = std::fread(buf, 1, sizeof buf, f);
+    std::fclose(f);
+    const std::string head(buf, n);
+    // assimp takes a file for PLY by its extension or by a line starting with "ply" (any
+    // case) near its start; such a file must start with an exact "ply" line.
+    std::string ext = path.extension().string();
+    for (char& c : ext) c = char(std::tolower((unsigned char)c));
+    bool looksPly = ext == ".ply";
+    for (size_t i = 0; i + 3 <= std::min<size_t>(head.size(), 200) && !looksPly; ++i)
+        looksPly = (i == 0 || head[i - 1] == '\n' || head[i - 1] == '\r') &&
+                   std::tolower((unsigned char)head[i]) == 'p' &&
+                   std::tolower((unsigned char)head[i + 1]) == 'l' &&
+                   std::tolower((unsigned char)head[i + 2]) == 'y';
+    if (!looksPly) return;
+    if (head.compare(0, 4, "ply\n") != 0 && head.compare(0, 5, "ply\r\n") != 0)
+        throw FormatError(path.string() + ": a PLY file must start with a \"ply\" line");
+    static const char* const kKeywords[] = {"ply",      "format",  "comment",   "obj_info",
+                                            "element",  "property", "end_header"};
+    size_t pos = 0, line = 1;
+    while (pos < head.size()) {
+        size_t end = head.find('\n', pos);
+        if (end == std::string::npos) break;
+        std::string l = head.substr(pos, end - pos);
+        if (!l.empty() && l.back() == '\r') l.pop_back();
+        for (char c : l)
+            if ((unsigned char)c < 32 && c != '\t')
+                throw FormatError(path.string() + ": PLY header line " + std::to_string(line) +
+                                  " holds a control character");
+        const std::string word = l.substr(0, l.find_first_of(" \t"));
+        bool known = false;
+        for (const char* k : kKeywords) known = known || word == k;
+        if (!known)
+            throw FormatError(path.string() + ": PLY header line " + std::to_string(line) +
+                              " starts with '" + shortForMessage(word, 40) +
+                              "', not a PLY keyword");
+        if (word == "end_header") return;
+        pos = end + 1;
+        ++line;
+    }
+    throw FormatError(path.string() + ": PLY header has no end_header line in its first " +
+                      std::to_string(sizeof buf / 1024) + " KB");
+}
+
+/// assimp's OFF reader allocates from the vertex and face counts of the header before it reads
+/// anything (a 168-byte file claiming billions of faces asked for 45 GB; found by fuzzing:
+/// tests/fuzz/corpus/mesh/found-huge-alloc-off-face-count.bin). The counts must fit the file:
+/// a vertex takes at least 6 bytes ("0 0 0\n"), a face at least 2.
+void checkOffCounts(const fs::path& path) {
+    uint64_t size = 0;
+    std::FILE* f = openInputFile(path, "", &size);
+    char buf[4096];
+    const size_t n = std::fread(buf, 1, sizeof buf, f);
+    std::fclose(f);
+    const std::string head(buf, n);
+    std::string ext = path.extension().string();
+    for (char& c : ext) c = char(std::tolower((unsigned char)c));
+    size_t pos = head.find_first_not_of(" \t\r\n");
+    if (pos == std::string::npos) return;
+    const bool magic = head.compare(pos, 3, "OFF") == 0;
+    if (!magic && ext != ".off") return;
+    if (magic) pos += 3;
+    uint64_t counts[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+        while (pos < head.size()) {  // skip blanks and # comments
+            if (head[pos] == '#') {
+                pos = head.find('\n', pos);
+                if (pos == std::string::npos) return;
+            } else if (std::isspace((unsigned char)head[pos])) {
+                ++pos;
+            } else {
+                break;
+            }
+        }
+        uint64_t v = 0;
+        size_t digits = 0;
+        while (pos < head.size() && std::isdigit((unsigned char)head[pos]) && digits < 20) {
+            v = v * 10 + uint64_t(head[pos++] - '0');
+            ++digits;
+        }
+        if (digits == 0) return;  // not counts: assimp reports what is wrong
+        if (digits >= 20 || (pos < head.size() && std::isdigit((unsigned char)head[pos])))
+            v = UINT64_MAX;
+        counts[k] = v;
+    }
+    const bool fits = counts[0] <= size / 6 && counts[1] <= size / 2 &&
+                      counts[0] * 6 + counts[1] * 2 <= size;
+    if (!fits)
+        throw FormatError(path.string() + ": the OFF header claims " + std::to_string(counts[0]) +
+                          " vertices and " + std::to_string(counts[1]) + " faces, more than its " +
+                          std::to_string(size) + " bytes can hold");
 }
 
 /// Runs assimp on `path`; never returns null.
 const aiScene* importScene(Assimp::Importer& importer, const fs::path& path, unsigned flags) {
-    checkReadable(path);
+    checkInputFile(path);  // a regular, readable file (never a FIFO: that would block)
+    checkPlyHeader(path);
+    checkOffCounts(path);
+    importer.SetIOHandler(new RegularFileIOSystem);  // the importer owns it
     const aiScene* scene = nullptr;
     try {
-        scene = importer.ReadFile(path.string(), flags);
+        scene = importer.ReadFile(path.string(), flags & aiProcess_ValidateDataStructure);
     } catch (const std::exception& e) {
         throw FormatError(path.string() + ": assimp failed while reading it: " + e.what());
     } catch (...) {
@@ -46,6 +160,40 @@ const aiScene* importScene(Assimp::Importer& importer, const fs::path& path, uns
     }
     if (!scene->mRootNode)
         throw FormatError(path.string() + ": assimp returned a scene without a root node");
+    // The post-processing steps trust each mesh's primitive-type bits; an importer that sets
+    // them wrong makes assimp abort the process (TriangulateProcess asserts; found by fuzzing
+    // a PLY file: tests/fuzz/corpus/mesh/found-abort-ply-primitive-types.bin). So the file is
+    // read and validated first, the bits are recomputed from the faces, and only then do the
+    // steps run.
+    const unsigned steps = flags & ~unsigned(aiProcess_ValidateDataStructure);
+    if (steps) {
+        for (unsigned m = 0; m < scene->mNumMeshes; ++m) {
+            aiMesh* am = scene->mMeshes[m];
+            if (!am) continue;
+            unsigned types = 0;
+            for (unsigned f = 0; f < am->mNumFaces; ++f) {
+                const unsigned n = am->mFaces[f].mNumIndices;
+                if (n == 0)
+                    throw FormatError(path.string() + ": mesh '" + am->mName.C_Str() +
+                                      "', face " + std::to_string(f) + " has no vertices");
+                types |= n == 1   ? aiPrimitiveType_POINT
+                         : n == 2 ? aiPrimitiveType_LINE
+                         : n == 3 ? aiPrimitiveType_TRIANGLE
+                                  : aiPrimitiveType_POLYGON;
+            }
+            am->mPrimitiveTypes = types;
+        }
+        try {
+            scene = importer.ApplyPostProcessing(steps);
+        } catch (const std::exception& e) {
+            throw FormatError(path.string() + ": assimp failed while processing it: " + e.what());
+        }
+        if (!scene) {
+            std::string msg = importer.GetErrorString();
+            throw FormatError(path.string() + ": assimp cannot process it: " +
+                              (msg.empty() ? std::string("no reason given") : msg));
+        }
+    }
     return scene;
 }
 

@@ -2,7 +2,11 @@
 // nlohmann-json leaf for scene files.
 #include "io/scene/scene_file.h"
 
+#include <climits>
 #include <cmath>
+#include <optional>
+#include <cstdio>
+#include <memory>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -11,6 +15,7 @@
 
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 
 namespace hairsr {
 
@@ -20,6 +25,14 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+/// Scene files are small (a few kB); a larger one is refused before it is read or parsed, so
+/// that a hostile or mistaken file (a 100 MB string, a cache renamed .json) costs no memory.
+constexpr uint64_t kMaxSceneBytes = 16u << 20;
+/// JSON nesting deeper than any scene needs is refused while parsing.
+constexpr int kMaxSceneDepth = 64;
+
+/// A value quoted in an error message: at most a short prefix of it.
+std::string quoteValue(const std::string& value) { return "\"" + shortForMessage(value, 60) + "\""; }
 
 const char* typeName(const json& j) {
     switch (j.type()) {
@@ -45,7 +58,9 @@ public:
     }
 
     [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-        throw SceneError(mFile.string() + ": " + key + ": " + what);
+        // Keys come from the file too: a 100 MB unknown key must not become a 100 MB message.
+        throw SceneError(mFile.string() + ": " + shortForMessage(key, 200) + ": " +
+                         shortForMessage(what, 400));
     }
     std::string keyPath(const std::string& key) const { return mPath.empty() ? key : mPath + "." + key; }
     bool has(const std::string& key) const { return mJson.contains(key); }
@@ -73,6 +88,12 @@ public:
         const json* j = required ? &require(key) : get(key);
         if (!j) return def;
         if (!j->is_number_integer()) fail(keyPath(key), std::string("expected an integer, got ") + typeName(*j));
+        // get<int>() would wrap a larger value silently (2^32 + 1 -> 1).
+        const bool tooLarge = j->is_number_unsigned() ? j->get<uint64_t>() > uint64_t(INT_MAX)
+                                                      : j->get<int64_t>() > INT_MAX;
+        if (tooLarge || (!j->is_number_unsigned() && j->get<int64_t>() < INT_MIN))
+            fail(keyPath(key), "integer out of range (must fit in 32 bits: " +
+                                   std::to_string(INT_MIN) + " to " + std::to_string(INT_MAX) + ")");
         return j->get<int>();
     }
     bool boolean(const std::string& key, bool def) {
@@ -99,6 +120,16 @@ public:
             if (!std::isfinite(v.back())) fail(keyPath(key) + "[" + std::to_string(i) + "]", "must be finite");
         }
         return v;
+    }
+    /// A string naming one of `table`'s values.
+    template <class E, size_t N>
+    E choice(const std::string& key, const EnumName<E> (&table)[N], E def, bool required = false) {
+        const json* j = required ? &require(key) : get(key);
+        if (!j) return def;
+        if (!j->is_string()) fail(keyPath(key), std::string("expected a string, got ") + typeName(*j));
+        const std::string s = j->get<std::string>();
+        if (std::optional<E> v = findEnum(table, s)) return *v;
+        fail(keyPath(key), "must be " + enumNameList(table) + ", got " + quoteValue(s));
     }
     Vec3d vec3(const std::string& key, Vec3d def, bool required = false) {
         auto v = numbers(key, 3, required);
@@ -193,29 +224,24 @@ ColliderDesc readCollider(const json& j, const std::string& path, const fs::path
     ObjectReader r(j, path, file);
     ColliderDesc c;
     c.name = r.string("name", "");
-    const std::string type = r.string("type", "", true);
-    if (type == "mesh") {
-        c.shape = ColliderShape::Mesh;
+    c.shape = r.choice("type", kColliderShapeNames, ColliderShape::Sphere, true);
+    switch (c.shape) {
+    case ColliderShape::Mesh:
         c.mesh = readMeshSource(r, "mesh", true);
-    } else if (type == "sphere") {
-        c.shape = ColliderShape::Sphere;
+        break;
+    case ColliderShape::Sphere:
         c.center = r.vec3("center", {}, true);
         c.radius = r.number("radius", 0, true);
-    } else if (type == "capsule") {
-        c.shape = ColliderShape::Capsule;
+        break;
+    case ColliderShape::Capsule:
         c.a = r.vec3("a", {}, true);
         c.b = r.vec3("b", {}, true);
         c.radius = r.number("radius", 0, true);
-    } else {
-        r.fail(r.keyPath("type"), "must be \"mesh\", \"sphere\" or \"capsule\", got \"" + type + "\"");
+        break;
     }
     if (c.shape != ColliderShape::Mesh && !(c.radius > 0))
         r.fail(r.keyPath("radius"), "must be positive (scene units)");
-    const std::string attach = r.string("attach", "head");
-    if (attach == "static") c.attach = ColliderAttach::Static;
-    else if (attach == "head") c.attach = ColliderAttach::Head;
-    else if (attach == "own") c.attach = ColliderAttach::Own;
-    else r.fail(r.keyPath("attach"), "must be \"static\", \"head\" or \"own\", got \"" + attach + "\"");
+    c.attach = r.choice("attach", kColliderAttachNames, ColliderAttach::Head);
     if (const json* m = r.get("motion")) {
         if (c.attach != ColliderAttach::Own)
             r.fail(r.keyPath("motion"), "only a collider with \"attach\": \"own\" has its own motion");
@@ -227,16 +253,103 @@ ColliderDesc readCollider(const json& j, const std::string& path, const fs::path
     return c;
 }
 
+std::string tooLarge(const fs::path& file, uint64_t bytes) {
+    return file.string() + ": " + std::to_string(bytes) + " bytes is too large for a scene file (at most " +
+           std::to_string(kMaxSceneBytes >> 20) + " MiB; scenes refer to their data files, they do not hold them)";
+}
+
+/// Where the parser is, as a key path ("frames.fps", "colliders[1].radius"), kept up to date by
+/// the parser callback so that a JSON error can name the key it happened in.
+class KeyTracker {
+public:
+    bool event(int depth, json::parse_event_t ev, const json& parsed) {
+        switch (ev) {
+        case json::parse_event_t::object_start:
+        case json::parse_event_t::array_start:
+            if (depth >= kMaxSceneDepth) throw TooDeep();
+            startElement();
+            mStack.push_back({ev == json::parse_event_t::array_start, {}, 0});
+            break;
+        case json::parse_event_t::object_end:
+        case json::parse_event_t::array_end:
+            if (!mStack.empty()) mStack.pop_back();
+            break;
+        case json::parse_event_t::key:
+            if (!mStack.empty()) mStack.back().key = parsed.is_string() ? parsed.get<std::string>() : "";
+            break;
+        case json::parse_event_t::value:
+            startElement();
+            break;
+        }
+        return true;
+    }
+    /// The key path of the value being parsed ("" at the top level).
+    std::string path() const {
+        std::string out;
+        for (size_t i = 0; i < mStack.size(); ++i) {
+            const Frame& f = mStack[i];
+            if (f.array) {
+                // The element in progress: a container child has been counted, a scalar not yet.
+                const size_t index = i + 1 < mStack.size() ? f.count - 1 : f.count;
+                out += "[" + std::to_string(index) + "]";
+            } else if (!f.key.empty()) {
+                out += (out.empty() ? "" : ".") + shortForMessage(f.key, 60);
+            }
+        }
+        return out;
+    }
+    struct TooDeep {};
+
+private:
+    void startElement() {
+        if (!mStack.empty() && mStack.back().array) ++mStack.back().count;
+    }
+    struct Frame {
+        bool array;
+        std::string key;
+        size_t count;
+    };
+    std::vector<Frame> mStack;
+};
+
+/// nlohmann's message without its "[json.exception.xxx.NNN] " prefix, at most a short prefix
+/// of it (it quotes the offending token, which can be megabytes long).
+std::string jsonMessage(const json::exception& e) {
+    std::string m = e.what();
+    if (m.rfind("[json.exception.", 0) == 0) {
+        const size_t close = m.find("] ");
+        if (close != std::string::npos) m = m.substr(close + 2);
+    }
+    return shortForMessage(m, 200);
+}
+
+json parseJson(const std::string& text, const fs::path& file) {
+    if (text.size() > kMaxSceneBytes) throw SceneError(tooLarge(file, text.size()));
+    KeyTracker where;
+    try {
+        return json::parse(text, [&](int depth, json::parse_event_t ev, json& parsed) {
+            return where.event(depth, ev, parsed);
+        });
+    } catch (const KeyTracker::TooDeep&) {
+        throw SceneError(file.string() + ": " + (where.path().empty() ? "" : where.path() + ": ") +
+                         "nested deeper than " + std::to_string(kMaxSceneDepth) +
+                         " levels (not a scene file)");
+    } catch (const json::out_of_range& e) {
+        // e.g. "fps": 1e999 (number overflow): a value no double holds.
+        throw SceneError(file.string() + ": " + (where.path().empty() ? "" : where.path() + ": ") +
+                         jsonMessage(e) + " (numbers must be finite doubles)");
+    } catch (const json::exception& e) {
+        throw SceneError(file.string() + ": not valid JSON" +
+                         (where.path().empty() ? "" : " (in " + where.path() + ")") + ": " +
+                         jsonMessage(e));
+    }
+}
+
 }  // namespace
 
 SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
     const fs::path file = fileIn.empty() ? fs::path("scene.json") : fs::absolute(fileIn);
-    json root;
-    try {
-        root = json::parse(text);
-    } catch (const json::parse_error& e) {
-        throw SceneError(file.string() + ": not valid JSON: " + e.what());
-    }
+    const json root = parseJson(text, file);
     ObjectReader r(root, "", file);
     SceneDesc s;
     s.file = file;
@@ -244,8 +357,8 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
         const json* v = r.get("hairsr_scene");
         if (!v) r.fail("hairsr_scene", "missing: a scene file starts with \"hairsr_scene\": 1");
         if (!v->is_number_integer()) r.fail("hairsr_scene", std::string("expected an integer version, got ") + typeName(*v));
-        if (v->get<int>() != kSceneVersion)
-            r.fail("hairsr_scene", "version " + std::to_string(v->get<int>()) + " is not supported (this hairsr reads version " + std::to_string(kSceneVersion) + ")");
+        if (v->dump() != std::to_string(kSceneVersion))
+            r.fail("hairsr_scene", "version " + shortForMessage(v->dump(), 24) + " is not supported (this hairsr reads version " + std::to_string(kSceneVersion) + ")");
     }
     s.metresPerUnit = r.number("metres_per_unit", 1.0);
     if (!(s.metresPerUnit > 0)) r.fail("metres_per_unit", "must be positive");
@@ -256,7 +369,10 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
         s.fps = fr.number("fps", 24.0);
         fr.finish();
         if (s.frameEnd < s.frameStart) fr.fail("frames.end", "comes before frames.start");
-        if (!(s.fps > 0)) fr.fail("frames.fps", "must be positive");
+        if (s.frameStart < -kMaxFrameNumber || s.frameEnd > kMaxFrameNumber)
+            fr.fail("frames", "frame numbers must lie within +-" + std::to_string(kMaxFrameNumber));
+        if (!(s.fps > 0) || s.fps > kMaxFps)
+            fr.fail("frames.fps", "must be in (0, " + std::to_string(int(kMaxFps)) + "] frames per second");
     }
     if (const json* sc = r.get("scalp")) {
         ObjectReader sr(*sc, "scalp", file);
@@ -269,7 +385,7 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
         s.groom.format = gr.string("format", "auto");
         static const std::set<std::string> formats{"auto", "hair", "data", "tfx", "obj", "abc"};
         if (!formats.count(s.groom.format))
-            gr.fail("groom.format", "must be one of auto, hair, data, tfx, obj, abc; got \"" + s.groom.format + "\"");
+            gr.fail("groom.format", "must be one of auto, hair, data, tfx, obj, abc; got " + quoteValue(s.groom.format));
         s.groom.unitScale = gr.number("unit_scale", 1.0);
         if (!(s.groom.unitScale > 0)) gr.fail("groom.unit_scale", "must be positive");
         int samples = gr.integer("samples", 0);
@@ -302,32 +418,24 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
     if (const json* u = r.get("upres")) {
         ObjectReader ur(*u, "upres", file);
         UpresSettings& up = s.upres;
-        up.groomRole = ur.string("groom_role", up.groomRole);
-        if (up.groomRole != "dense" && up.groomRole != "guides")
-            ur.fail("upres.groom_role", "must be \"dense\" or \"guides\", got \"" + up.groomRole + "\"");
+        up.groomRole = ur.choice("groom_role", kGroomRoleNames, up.groomRole);
         int dense = ur.integer("dense_count", int(up.denseCount));
         if (dense < 1 || dense > 50000000) ur.fail("upres.dense_count", "must be between 1 and 50,000,000");
         up.denseCount = uint32_t(dense);
         up.guideRatio = ur.number("guide_ratio", up.guideRatio);
         if (!(up.guideRatio > 0 && up.guideRatio <= 1)) ur.fail("upres.guide_ratio", "must be in (0, 1]");
-        up.guideSelection = ur.string("guide_selection", up.guideSelection);
-        if (up.guideSelection != "farthest" && up.guideSelection != "grid")
-            ur.fail("upres.guide_selection", "must be \"farthest\" or \"grid\"");
+        up.guideSelection = ur.choice("guide_selection", kGuideSelectionNames, up.guideSelection);
         up.lrSize = ur.integer("lr_size", up.lrSize);
         up.hrSize = ur.integer("hr_size", up.hrSize);
         if (up.lrSize < 2 || up.lrSize > 1024) ur.fail("upres.lr_size", "must be between 2 and 1024 texels");
         if (up.hrSize != 2 * up.lrSize && up.hrSize != 4 * up.lrSize)
             ur.fail("upres.hr_size", "must be 2 or 4 times upres.lr_size (" + std::to_string(up.lrSize) + ")");
-        up.method = ur.string("method", up.method);
-        up.field = ur.string("field", up.field);
-        if (up.field != "rotation" && up.field != "displacement")
-            ur.fail("upres.field", "must be \"rotation\" or \"displacement\", got \"" + up.field + "\"");
+        up.method = ur.choice("method", kMethodNames, up.method);
+        up.field = ur.choice("field", kFieldModeNames, up.field);
         up.model = ur.filePath("model", false);
         up.scalpRadius = ur.number("scalp_radius", up.scalpRadius);
         if (up.scalpRadius < 0) ur.fail("upres.scalp_radius", "must be >= 0 (scene units; 0 = automatic)");
-        up.parameterization = ur.string("parameterization", up.parameterization);
-        if (up.parameterization != "lscm" && up.parameterization != "arap")
-            ur.fail("upres.parameterization", "must be \"lscm\" or \"arap\"");
+        up.parameterization = ur.choice("parameterization", kParamMethodNames, up.parameterization);
         int seed = ur.integer("seed", int(up.seed));
         if (seed < 0) ur.fail("upres.seed", "must be >= 0");
         up.seed = uint64_t(seed);
@@ -339,12 +447,16 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
 }
 
 SceneDesc loadScene(const fs::path& file) {
-    std::ifstream in(file, std::ios::binary);
-    if (!in) throw IoError(file.string() + ": cannot open scene file");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    if (in.bad()) throw IoError(file.string() + ": read failed");
-    return parseScene(ss.str(), file);
+    uint64_t size = 0;
+    // A regular, readable file (a FIFO would block, a directory or a symlink loop would give
+    // an unnamed error).
+    std::unique_ptr<std::FILE, int (*)(std::FILE*)> fp(openInputFile(file, "scene file", &size),
+                                                        &std::fclose);
+    if (size > kMaxSceneBytes) throw SceneError(tooLarge(file, size));
+    std::string text(size_t(size), '\0');
+    if (size > 0 && std::fread(text.data(), 1, text.size(), fp.get()) != text.size())
+        throw IoError(file.string() + ": read failed (the scene file changed while it was read?)");
+    return parseScene(text, file);
 }
 
 namespace {
@@ -391,18 +503,18 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
         if (!c.name.empty()) jc["name"] = c.name;
         switch (c.shape) {
         case ColliderShape::Mesh:
-            jc["type"] = "mesh";
             jc["mesh"] = relPath(c.mesh.path, base);
             if (!c.mesh.object.empty()) jc["object"] = c.mesh.object;
             break;
         case ColliderShape::Sphere:
-            jc["type"] = "sphere"; jc["center"] = vecJson(c.center); jc["radius"] = c.radius;
+            jc["center"] = vecJson(c.center); jc["radius"] = c.radius;
             break;
         case ColliderShape::Capsule:
-            jc["type"] = "capsule"; jc["a"] = vecJson(c.a); jc["b"] = vecJson(c.b); jc["radius"] = c.radius;
+            jc["a"] = vecJson(c.a); jc["b"] = vecJson(c.b); jc["radius"] = c.radius;
             break;
         }
-        jc["attach"] = c.attach == ColliderAttach::Static ? "static" : c.attach == ColliderAttach::Head ? "head" : "own";
+        jc["type"] = enumName(kColliderShapeNames, c.shape);
+        jc["attach"] = enumName(kColliderAttachNames, c.attach);
         if (c.attach == ColliderAttach::Own) jc["motion"] = motionJson(c.motion);
         cols.push_back(jc);
     }
@@ -412,10 +524,17 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
     s.sim.visitFields(SimFieldWriter{sim});
     j["sim"] = sim;
     const UpresSettings& up = s.upres;
-    j["upres"] = {{"groom_role", up.groomRole}, {"dense_count", up.denseCount}, {"guide_ratio", up.guideRatio},
-                  {"guide_selection", up.guideSelection}, {"lr_size", up.lrSize}, {"hr_size", up.hrSize},
-                  {"method", up.method}, {"field", up.field}, {"scalp_radius", up.scalpRadius},
-                  {"parameterization", up.parameterization}, {"seed", up.seed}};
+    j["upres"] = {{"groom_role", enumName(kGroomRoleNames, up.groomRole)},
+                  {"dense_count", up.denseCount},
+                  {"guide_ratio", up.guideRatio},
+                  {"guide_selection", enumName(kGuideSelectionNames, up.guideSelection)},
+                  {"lr_size", up.lrSize},
+                  {"hr_size", up.hrSize},
+                  {"method", enumName(kMethodNames, up.method)},
+                  {"field", enumName(kFieldModeNames, up.field)},
+                  {"scalp_radius", up.scalpRadius},
+                  {"parameterization", enumName(kParamMethodNames, up.parameterization)},
+                  {"seed", up.seed}};
     if (!up.model.empty()) j["upres"]["model"] = relPath(up.model, base);
     if (!s.output.empty()) j["output"] = relPath(s.output, base);
     return j.dump(2) + "\n";

@@ -24,6 +24,10 @@ int main(int argc, char** argv) {
     registerTrain(app, g);
     registerBench(app, g);
     registerCompare(app, g);
+    registerExportNpy(app, g);
+    registerImportNpy(app, g);
+    registerMerge(app, g);
+    registerFarm(app, g);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -38,6 +42,9 @@ int main(int argc, char** argv) {
     }
     try {
         return g.run ? g.run() : 2;
+    } catch (const hairsr::UsageError& e) {
+        std::fprintf(stderr, "hairsr: usage error: %s\n", e.what());
+        return 2;
     } catch (const hairsr::Cancelled&) {
         std::fprintf(stderr, "hairsr: cancelled\n");
         return 1;
