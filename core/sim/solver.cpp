@@ -7,9 +7,20 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <sstream>
+#include <string>
+
+// The shape kernel in 256- and 512-bit forms needs GCC's target pragmas; elsewhere only the
+// generic (128-bit vector extension) kernel is built.
+#if (defined(__x86_64__) || defined(__i386__)) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#define HAIRSR_SIM_X86 1
+#endif
 
 #include "core/base/error.h"
 #include "core/sim/hair_grid.h"
@@ -23,25 +34,12 @@ double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
 
-// Shortest rotation taking unit vector a to unit vector b.
-Quatd rotationBetween(const Vec3d& a, const Vec3d& b) {
-    const double c = dot(a, b);
-    if (c < -0.999999) {
-        Vec3d axis = cross(a, Vec3d(1, 0, 0));
-        if (lengthSquared(axis) < 1e-12) axis = cross(a, Vec3d(0, 1, 0));
-        return Quatd::fromAxisAngle(axis, M_PI);
-    }
-    const Vec3d x = cross(a, b);
-    return Quatd{1 + c, x.x, x.y, x.z}.normalized();
-}
-
-// Parallel transport of a segment frame: `frame` turned by the shortest rotation taking the
-// unit rest direction it predicts (`wantUnit`) to the segment `cur`; unchanged for a zero
-// segment.
-Quatd carryFrame(const Quatd& frame, const Vec3d& wantUnit, const Vec3d& cur) {
-    const double cl = length(cur);
-    if (!(cl > 1e-300)) return frame;
-    return (rotationBetween(wantUnit, cur / cl) * frame).normalized();
+// The half turn used for the shortest rotation between opposite unit vectors: about an axis
+// perpendicular to `a`.
+Quatd halfTurnAbout(const Vec3d& a) {
+    Vec3d axis = cross(a, Vec3d(1, 0, 0));
+    if (lengthSquared(axis) < 1e-12) axis = cross(a, Vec3d(0, 1, 0));
+    return Quatd::fromAxisAngle(axis, M_PI);
 }
 
 Vec3d clampLength(const Vec3d& v, double maxLen) {
@@ -69,6 +67,174 @@ RigidTransform normalizedTransform(RigidTransform t) {
     return t;
 }
 
+// ---- The shape stage, kPackLanes strands at a time ------------------------------------------
+//
+// Per strand (root = point 0), with frames carried from the root rotation by parallel
+// transport (carry: the frame turned by the shortest rotation taking the rest direction it
+// predicts to the current segment; kept for a zero-length rest segment or a current segment
+// no longer than kDegenerateSegment):
+//  - damping pre-sweep (bend_damping > 0): C0_i = (x_i - x_(i-1)) - R_(i-1) s_i along the
+//    start-of-substep shape, s_i the rest segment;
+//  - `sweeps` times: for each segment with L_i > 0, c = p_i - p_(i-1) - R_(i-1) s_i,
+//    dl = (-c - lambda_i at - gamma (c - C0_i)) / ((1 + gamma)(1 + w) + at) with w = 0 for
+//    the first segment (its parent is the root) and 1 otherwise; p_i += dl, p_(i-1) -= w dl,
+//    lambda_i += dl; then the length projection (projectChain);
+//  - projectChain: up to `chainIterations` Newton steps on C_k = |p_k - p_(k-1)| - L_k with
+//    unit inverse masses and a kinematic root, the tridiagonal system solved by the Thomas
+//    algorithm; it stops when every |C_k|/L_k < 1e-13, and a strand with a zero rest length,
+//    a segment shorter than 1e-9 L_k, a pivot <= 1e-12 or a non-finite step is restored to
+//    its state before the projection (follow-the-leader then makes the lengths exact).
+// The solver gathers each pack into lane-major arrays (element (k, lane) of a per-point
+// quantity at [k].v[lane], components of a vector at [3k + c]), runs the kernel of the best
+// instruction set the processor has, and scatters the positions back.
+
+constexpr int kPackLanes = 8;
+/// A segment no longer than this (scene units) carries no frame: it has no direction.
+constexpr double kDegenerateSegment = 1e-140;
+
+struct alignas(64) Lane8 { double v[kPackLanes]; };
+struct alignas(64) Lane8i { int64_t v[kPackLanes]; };
+
+/// A pack of up to kPackLanes consecutive strands.
+struct ShapePack {
+    uint32_t first = 0;     // first strand
+    uint32_t lanes = 0;     // strands in the pack (the rest of the lanes are empty)
+    uint32_t points = 0;    // points of its longest strand
+    size_t restBase = 0;    // index of its point 0 in the per-point pack arrays
+    Lane8i counts{};        // points per lane (0 for an empty lane)
+    bool full = false;      // every lane a strand of `points` points, no zero rest length
+};
+
+/// Arrays of one pack for the kernel: rest data (precomputed) and per-thread scratch.
+struct ShapeWork {
+    Lane8* p;               // [3 points] predicted positions (in/out)
+    Lane8* cur;             // [3 points] x_i - x_(i-1) on entry, C0 after the pre-sweep
+    Lane8* lambda;          // [3 points] XPBD multipliers of the local shape constraints
+    Lane8* backup;          // [3 points] positions before a projection
+    Lane8* dir;             // [3 points] segment directions of a Newton step
+    Lane8* cp;              // [points] Thomas coefficients
+    Lane8* dp;              // [points] Thomas right-hand sides, then the multipliers
+    const Lane8* restSeg;   // [3 points] rest segment ending at each point
+    const Lane8* restLen;   // [points] its length (0 at roots and past a strand's end)
+    const Lane8* invRestLen;  // [points] 1 / restLen, 0 where restLen is 0
+};
+
+/// Per-substep constants of the shape stage.
+struct ShapeStep {
+    Quatd rootRotation;
+    double alphaTilde = 0;       // XPBD compliance / dt^2 of the bend constraints
+    double gamma = 0;            // alphaTilde beta dt (XPBD damping)
+    double invDenominator1 = 1;  // 1 / ((1 + gamma) + alphaTilde): first segment
+    double invDenominator2 = 1;  // 1 / ((1 + gamma) 2 + alphaTilde): the others
+    int sweeps = 1;
+    int chainIterations = 0;
+    bool bend = false;
+    bool damped = false;
+};
+
+using ShapeKernel = void (*)(const ShapePack&, const ShapeWork&, const ShapeStep&);
+
+namespace generic {
+#if defined(HAIRSR_SIM_X86)
+typedef double VD __attribute__((vector_size(16)));
+typedef decltype(VD{} < VD{}) VM;
+constexpr int kW = 2;
+static inline VD vsqrtV(VD a) { return (VD)_mm_sqrt_pd((__m128d)a); }
+#else
+typedef double VD __attribute__((vector_size(16)));
+typedef decltype(VD{} < VD{}) VM;
+constexpr int kW = 2;
+static inline VD vsqrtV(VD a) { return VD{std::sqrt(a[0]), std::sqrt(a[1])}; }
+#endif
+#include "core/sim/solver_shape.inc"
+void kernel(const ShapePack& pk_, const ShapeWork& w, const ShapeStep& s) { shapePack(pk_, w, s); }
+}  // namespace generic
+
+// FMA would round differently from the separate multiply and add of the generic kernel:
+// contraction stays off in the wider kernels, so all of them give the same bits.
+#if defined(HAIRSR_SIM_X86)
+#pragma GCC push_options
+#pragma GCC target("avx2")
+#pragma GCC optimize("fp-contract=off")
+namespace avx2 {
+typedef double VD __attribute__((vector_size(32)));
+typedef decltype(VD{} < VD{}) VM;
+constexpr int kW = 4;
+static inline VD vsqrtV(VD a) { return (VD)_mm256_sqrt_pd((__m256d)a); }
+#include "core/sim/solver_shape.inc"
+void kernel(const ShapePack& pk_, const ShapeWork& w, const ShapeStep& s) { shapePack(pk_, w, s); }
+}  // namespace avx2
+#pragma GCC pop_options
+
+#pragma GCC push_options
+#pragma GCC target("avx512f")
+#pragma GCC optimize("fp-contract=off")
+namespace avx512 {
+typedef double VD __attribute__((vector_size(64)));
+typedef decltype(VD{} < VD{}) VM;
+constexpr int kW = 8;
+// _mm512_sqrt_pd passes an undefined vector as the unused merge source (GCC 12 warns).
+static inline VD vsqrtV(VD a) {
+    return (VD)__builtin_ia32_sqrtpd512_mask((__v8df)a, (__v8df)a, (__mmask8)-1,
+                                             _MM_FROUND_CUR_DIRECTION);
+}
+#include "core/sim/solver_shape.inc"
+void kernel(const ShapePack& pk_, const ShapeWork& w, const ShapeStep& s) { shapePack(pk_, w, s); }
+}  // namespace avx512
+#pragma GCC pop_options
+#endif
+
+// The kernel for this processor; HAIRSR_SIM_SIMD=generic or =avx2 forces a narrower one (the
+// results are bit-identical either way).
+ShapeKernel chooseShapeKernel() {
+#if defined(HAIRSR_SIM_X86)
+    const char* env = std::getenv("HAIRSR_SIM_SIMD");
+    const std::string want = env ? env : "";
+    if (want == "generic") return &generic::kernel;
+    if (want != "avx2" && __builtin_cpu_supports("avx512f")) return &avx512::kernel;
+    if (__builtin_cpu_supports("avx2")) return &avx2::kernel;
+#endif
+    return &generic::kernel;
+}
+
+/// Scratch of one pack's substep, reused for the packs of one task and grown to the longest of
+/// them. Per-point quantities of a lane are at [k * kPackLanes + lane].
+struct PackScratch {
+    std::vector<Lane8> buf;
+    std::vector<Vec3d> corr;           // FTL corrections
+    std::vector<Vec3d> contactN;       // contact normals
+    std::vector<double> contactPush;   // normal distance the contact push moved a point / dt
+    std::vector<int32_t> contactWhich; // collider index, -1 = no contact this substep
+    ShapeWork bind(uint32_t points) {
+        const size_t n = points;
+        if (buf.size() < 17 * n) buf.resize(17 * n);
+        if (corr.size() < n * kPackLanes) {
+            corr.resize(n * kPackLanes);
+            contactN.resize(n * kPackLanes);
+            contactPush.resize(n * kPackLanes);
+            contactWhich.resize(n * kPackLanes);
+        }
+        Lane8* b = buf.data();
+        ShapeWork w{};
+        w.p = b; w.cur = b + 3 * n; w.lambda = b + 6 * n; w.backup = b + 9 * n;
+        w.dir = b + 12 * n; w.cp = b + 15 * n; w.dp = b + 16 * n;
+        return w;
+    }
+};
+
+/// Constants of one substep.
+struct SubstepConsts {
+    RigidTransform rootT;
+    double dt = 0, ease = 1, tNow = 0;
+    bool collide = false, hairHair = false;
+    double dragFactor = 1;     // implicit drag per substep
+    double keep = 1;           // damping: fraction of the relative velocity kept per substep
+    bool dftl = false;         // pure DFTL velocity correction (no length projection)
+    bool shape = false;        // any shape term or the length projection
+    bool local = false;        // local shape or length projection (the kernel runs)
+    ShapeStep step;
+};
+
 }  // namespace
 
 struct Solver::Impl {
@@ -79,19 +245,18 @@ struct Solver::Impl {
     std::vector<Vec3d> restSeg;     // [points] rest segment vector ending at the point
     std::vector<double> restLen;    // [points]
     std::vector<Vec3d> x, v, vOut;  // state: positions, internal velocities, reported velocities
-    std::vector<Vec3d> p, corr;     // scratch: predicted positions, FTL corrections
-    std::vector<Vec3d> contactN;    // contact normal per point
-    std::vector<double> contactPush;  // normal distance the contact push moved the point / dt
-    std::vector<Vec3d> shapeLambda;   // XPBD multipliers of the local shape constraints
-    std::vector<Vec3d> bendTarget;    // [points] bend constraint at the start of the substep
-    std::vector<int32_t> contactWhich;  // collider index, -1 = no contact this substep
-    std::vector<int64_t> strandContacts;
     std::vector<uint8_t> easing;    // 1 while a point that started inside a collider eases out
     bool easeChecked = false;
     RigidTransform root;
     ColliderSet* colliders = nullptr;
     std::unique_ptr<tbb::task_arena> arena;
     HairGrid grid;
+    // Shape stage in packs of kPackLanes strands (see ShapePack): rest data in lane-major order.
+    std::vector<ShapePack> packs;
+    std::vector<Lane8> packRestSeg;     // [3 pack points]
+    std::vector<Lane8> packRestLen;     // [pack points]
+    std::vector<Lane8> packInvRestLen;  // [pack points]
+    ShapeKernel shapeKernel = nullptr;
     int shapeIterations = 1;        // shape sweeps per substep
     int64_t frame = 0, step = 0;
     double time = 0;
@@ -119,81 +284,85 @@ struct Solver::Impl {
         });
     }
 
+    /// f(j, scratch) for every pack j, in parallel; `scratch` belongs to the task (a run of
+    /// packs on one thread), so nothing a pack calls can reach another pack's scratch.
+    template <class F>
+    void forPacks(F&& f) {
+        arena->execute([&] {
+            tbb::parallel_for(tbb::blocked_range<size_t>(0, packs.size(), 8),
+                              [&](const tbb::blocked_range<size_t>& r) {
+                                  PackScratch scratch;
+                                  for (size_t j = r.begin(); j != r.end(); ++j) f(j, scratch);
+                              });
+        });
+    }
+    /// Point k of lane l of lane-major positions P.
+    static Vec3d getP(const Lane8* P, uint32_t k, uint32_t l) {
+        const Lane8* e = P + 3 * size_t(k);
+        return {e[0].v[l], e[1].v[l], e[2].v[l]};
+    }
+    static void setP(Lane8* P, uint32_t k, uint32_t l, const Vec3d& q) {
+        Lane8* e = P + 3 * size_t(k);
+        e[0].v[l] = q.x;
+        e[1].v[l] = q.y;
+        e[2].v[l] = q.z;
+    }
+
+    void buildPacks();
     void substep(const RigidTransform& rootT, double dt, double ease, Progress* progress);
-    void projectChain(size_t strand, int iterations);
+    // The stages of one substep for one pack (PackScratch holds what they pass on).
+    void predictPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
+                     const SubstepConsts& c);
+    void shapePackStage(const ShapePack& pk, const ShapeWork& w, const SubstepConsts& c);
+    int64_t followPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
+                       const SubstepConsts& c);
+    void velocityPack(const ShapePack& pk, const ShapeWork& w, const PackScratch& sc,
+                      const SubstepConsts& c);
 };
 
-// Mass-weighted length projection of one strand (Goldenthal et al. 2007, "Efficient Simulation
-// of Inextensible Cloth", fast projection, on a chain): Newton steps on the segment constraints
-// C_k = |p_k - p_(k-1)| - L_k with unit inverse masses and a kinematic root. The system
-// J W J^T lambda = -C of a chain is tridiagonal and is solved exactly (Thomas algorithm), so
-// each step costs O(points). Unlike follow-the-leader, which moves only the child, the
-// correction is shared as the constraint forces would share it, so the velocity read back from
-// positions needs no DFTL correction and refining the substeps converges. Follow-the-leader
-// still runs after it and makes every length exact; a strand with a degenerate segment, or a
-// step that does not stay finite, is left to it unchanged.
-void Solver::Impl::projectChain(size_t strand, int iterations) {
-    const uint32_t a = offsets[strand], b = offsets[strand + 1];
-    const uint32_t n = b - a;
-    if (n < 2) return;
-    struct Scratch {
-        std::vector<Vec3d> dir, backup;
-        std::vector<double> c, cp, dp;
-    };
-    thread_local Scratch w;
-    w.dir.resize(n);
-    w.c.resize(n);
-    w.cp.resize(n);
-    w.dp.resize(n);
-    w.backup.assign(p.begin() + a, p.begin() + b);
-    for (int it = 0; it < iterations; ++it) {
-        double worst = 0;
-        for (uint32_t k = 1; k < n; ++k) {
-            const double L = restLen[a + k];
-            const Vec3d e = p[a + k] - p[a + k - 1];
-            const double l = length(e);
-            if (!(L > 0) || !(l > 1e-9 * L)) {
-                std::copy(w.backup.begin(), w.backup.end(), p.begin() + a);
-                return;
-            }
-            w.dir[k] = e / l;
-            w.c[k] = l - L;
-            worst = std::max(worst, std::fabs(w.c[k]) / L);
+// Packs of kPackLanes consecutive strands and their rest data in lane-major order. The
+// packing depends on the strand index only, never on the threads.
+void Solver::Impl::buildPacks() {
+    const size_t S = strands();
+    packs.clear();
+    size_t base = 0;
+    for (size_t first = 0; first < S; first += kPackLanes) {
+        ShapePack pk;
+        pk.first = uint32_t(first);
+        pk.lanes = uint32_t(std::min<size_t>(kPackLanes, S - first));
+        pk.restBase = base;
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            const uint32_t n = offsets[first + l + 1] - offsets[first + l];
+            pk.counts.v[l] = n;
+            pk.points = std::max(pk.points, n);
         }
-        if (worst < 1e-13) break;
-        // Row k: (w_(k-1) + w_k) l_k - w_(k-1) (d_(k-1).d_k) l_(k-1) - w_k (d_k.d_(k+1)) l_(k+1)
-        // = -C_k, with w_0 = 0 (root) and w = 1 elsewhere.
-        double prevCp = 0, prevDp = 0;
-        for (uint32_t k = 1; k < n; ++k) {
-            const double diag = k == 1 ? 1.0 : 2.0;
-            const double sub = k == 1 ? 0.0 : -dot(w.dir[k - 1], w.dir[k]);
-            const double sup = k + 1 < n ? -dot(w.dir[k], w.dir[k + 1]) : 0.0;
-            const double m = diag - sub * prevCp;
-            if (!(m > 1e-12)) {
-                std::copy(w.backup.begin(), w.backup.end(), p.begin() + a);
-                return;
-            }
-            w.cp[k] = sup / m;
-            w.dp[k] = (-w.c[k] - sub * prevDp) / m;
-            prevCp = w.cp[k];
-            prevDp = w.dp[k];
+        pk.full = pk.lanes == uint32_t(kPackLanes);
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            const uint32_t a = offsets[first + l], b = offsets[first + l + 1];
+            if (b - a != pk.points) pk.full = false;
+            for (uint32_t i = a + 1; i < b; ++i)
+                if (!(restLen[i] > 0)) pk.full = false;
         }
-        for (uint32_t k = n - 1; k >= 1; --k) {
-            if (k + 1 < n) w.dp[k] -= w.cp[k] * w.dp[k + 1];
-            if (k == 1) break;
-        }
-        bool finite = true;
-        for (uint32_t k = 1; k < n; ++k) {
-            const Vec3d d = w.dir[k] * w.dp[k];
-            p[a + k] += d;
-            if (k > 1) p[a + k - 1] -= d;
-            finite = finite && std::isfinite(w.dp[k]);
-        }
-        if (!finite) {
-            std::copy(w.backup.begin(), w.backup.end(), p.begin() + a);
-            return;
-        }
+        base += pk.points;
+        packs.push_back(pk);
     }
+    packRestSeg.assign(3 * base, Lane8{});
+    packRestLen.assign(base, Lane8{});
+    packInvRestLen.assign(base, Lane8{});
+    for (const ShapePack& pk : packs)
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            const uint32_t a = offsets[pk.first + l], n = offsets[pk.first + l + 1] - a;
+            for (uint32_t k = 1; k < n; ++k) {
+                const size_t e = pk.restBase + k;
+                const double L = restLen[a + k];
+                packRestSeg[3 * e + 0].v[l] = restSeg[a + k].x;
+                packRestSeg[3 * e + 1].v[l] = restSeg[a + k].y;
+                packRestSeg[3 * e + 2].v[l] = restSeg[a + k].z;
+                packRestLen[e].v[l] = L;
+                packInvRestLen[e].v[l] = L > 0 ? 1.0 / L : 0.0;
+            }
+        }
+    shapeKernel = chooseShapeKernel();
 }
 
 Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresPerUnit,
@@ -231,14 +400,6 @@ Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresP
     for (size_t i = 0; i < n; ++i) m.x[i] = m.root.apply(m.rest[i]);
     m.v.assign(n, Vec3d());
     m.vOut.assign(n, Vec3d());
-    m.p = m.x;
-    m.corr.assign(n, Vec3d());
-    m.contactN.assign(n, Vec3d());
-    m.contactPush.assign(n, 0.0);
-    m.shapeLambda.assign(n, Vec3d());
-    m.bendTarget.assign(n, Vec3d());
-    m.contactWhich.assign(n, -1);
-    m.strandContacts.assign(m.strands(), 0);
 
     const double u = 1.0 / metresPerUnit;  // scene units per metre
     m.gravity = params.gravity * u;
@@ -273,6 +434,7 @@ Solver::Solver(const StrandSet& restSet, const SimParams& params, double metresP
     m.hairFrictionStep = 1 - std::pow(1 - params.hairFriction, dt / h);
     m.arena = params.threads > 0 ? std::make_unique<tbb::task_arena>(params.threads)
                                  : std::make_unique<tbb::task_arena>();
+    m.buildPacks();
 }
 
 Solver::~Solver() = default;
@@ -382,15 +544,40 @@ void Solver::stepFrame(const RigidTransform& rootTransformIn,
     m.stats.totalMs += msSince(tFrame);
 }
 
+// One substep: the hair-hair grid from the start-of-substep state, then, pack by pack in one
+// parallel pass (nothing couples strands within a substep once the grid is built), forces and
+// prediction, shape, follow-the-leader with collisions, velocities. The stage times are taken
+// per pack and thread and scaled so that they add up to the pass's wall time.
 void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                            Progress* progress) {
     const SimParams& P = params;
-    const bool hairHair = P.hairHair && (P.hairFriction > 0 || P.hairRepulsion > 0);
-    const bool collide = colliders && !colliders->empty();
+    SubstepConsts c;
+    c.rootT = rootT;
+    c.dt = dt;
+    c.ease = ease;
+    c.tNow = time + dt;
+    c.hairHair = P.hairHair && (P.hairFriction > 0 || P.hairRepulsion > 0);
+    c.collide = colliders && !colliders->empty();
+    c.dragFactor = 1.0 / (1.0 + P.drag * dt);
+    c.keep = std::pow(P.damping, 1.0 / P.substeps);
+    c.dftl = P.constraintIterations == 0;
+    const int chainIters = P.constraintIterations;
+    c.shape = globalWeight > 0 || bend || chainIters > 0;
+    c.local = bend || chainIters > 0;
+    ShapeStep& st = c.step;
+    st.rootRotation = rootT.rotation;
+    st.bend = bend;
+    st.damped = bend && bendDamping > 0;
+    st.alphaTilde = bendAlphaTilde;
+    st.gamma = bendAlphaTilde * bendDamping * dt;  // alpha beta / dt (Macklin 2016)
+    st.invDenominator1 = 1.0 / ((1 + st.gamma) * 1.0 + st.alphaTilde);
+    st.invDenominator2 = 1.0 / ((1 + st.gamma) * 2.0 + st.alphaTilde);
+    st.sweeps = shapeIterations;
+    st.chainIterations = chainIters;
 
     // Hair-hair grid from the state at the start of the substep.
     auto t0 = Clock::now();
-    if (hairHair) {
+    if (c.hairHair) {
         bool grew = false;
         arena->execute([&] { grew = grid.build(x, vOut, gridCell, maxSpeed, int64_t(2) << 20); });
         if (grew && progress)
@@ -400,25 +587,72 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     }
     stats.hairHairMs += msSince(t0);
 
-    // 1-2. Roots, forces, prediction.
     t0 = Clock::now();
-    const double dragFactor = 1.0 / (1.0 + P.drag * dt);
-    const double tNow = time + dt;
-    forStrands([&](size_t s) {
-        const uint32_t a = offsets[s], b = offsets[s + 1];
-        const Vec3d r = rootT.apply(rest[a]);
-        p[a] = r;
-        corr[a] = Vec3d();
+    std::atomic<int64_t> stageNs[4] = {};
+    std::atomic<int64_t> contacts{0};
+    forPacks([&](size_t j, PackScratch& scratch) {
+        const ShapePack& pk = packs[j];
+        const ShapeWork w = scratch.bind(pk.points);
+        const auto c0 = Clock::now();
+        predictPack(pk, w, scratch, c);
+        const auto c1 = Clock::now();
+        if (c.shape) shapePackStage(pk, w, c);
+        const auto c2 = Clock::now();
+        const int64_t n = followPack(pk, w, scratch, c);
+        const auto c3 = Clock::now();
+        velocityPack(pk, w, scratch, c);
+        const auto c4 = Clock::now();
+        auto ns = [](Clock::duration d) {
+            return int64_t(std::chrono::duration_cast<std::chrono::nanoseconds>(d).count());
+        };
+        stageNs[0].fetch_add(ns(c1 - c0), std::memory_order_relaxed);
+        stageNs[1].fetch_add(ns(c2 - c1), std::memory_order_relaxed);
+        stageNs[2].fetch_add(ns(c3 - c2), std::memory_order_relaxed);
+        stageNs[3].fetch_add(ns(c4 - c3), std::memory_order_relaxed);
+        if (n) contacts.fetch_add(n, std::memory_order_relaxed);
+    });
+    const double wall = msSince(t0);
+    double sum = 0;
+    for (auto& t : stageNs) sum += double(t.load());
+    const double scale = sum > 0 ? wall / sum : 0;
+    stats.predictMs += double(stageNs[0].load()) * scale;
+    stats.shapeMs += double(stageNs[1].load()) * scale;
+    stats.projectMs += double(stageNs[2].load()) * scale;
+    stats.velocityMs += double(stageNs[3].load()) * scale;
+    stats.contacts += contacts.load();
+}
+
+// 1-2. Roots, forces, prediction: velocities into v, predicted positions into w.p (and, for
+// the bend damping, the start-of-substep segments into w.cur).
+void Solver::Impl::predictPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
+                               const SubstepConsts& c) {
+    // Constants in locals and restrict pointers: the stores below cannot alias them.
+    const double dt = c.dt, dragFactor = c.dragFactor, maxSp = maxSpeed, turb = turbulence;
+    const Vec3d g = gravity, wnd = wind;
+    const bool hh = c.hairHair;
+    const Vec3d* __restrict X = x.data();
+    Vec3d* __restrict V = v.data();
+    Lane8* __restrict Pw = w.p;
+    const uint32_t np = pk.points;
+    if (!pk.full) {
+        std::fill(w.p, w.p + 3 * np, Lane8{});
+        if (c.step.damped) std::fill(w.cur, w.cur + 3 * np, Lane8{});
+    }
+    for (uint32_t l = 0; l < pk.lanes; ++l) {
+        const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
+        if (a == b) continue;
+        setP(Pw, 0, l, c.rootT.apply(rest[a]));
+        sc.corr[l] = Vec3d();
         for (uint32_t i = a + 1; i < b; ++i) {
-            Vec3d vi = v[i] + gravity * dt;
-            Vec3d air = wind;
-            if (turbulence > 0)
-                air += turbulenceField(x[i] * mpu, tNow, P.turbulenceFrequency) * turbulence;
+            Vec3d vi = V[i] + g * dt;
+            Vec3d air = wnd;
+            if (turb > 0)
+                air += turbulenceField(X[i] * mpu, c.tNow, params.turbulenceFrequency) * turb;
             vi = air + (vi - air) * dragFactor;
-            if (hairHair) {
+            if (hh) {
                 double rho;
                 Vec3d gv, grad;
-                grid.sample(x[i], &rho, &gv, &grad);
+                grid.sample(X[i], &rho, &gv, &grad);
                 if (rho > 1e-9) {
                     vi += (gv - vi) * hairFrictionStep;
                     if (hairRepulsion > 0) {
@@ -435,93 +669,81 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                     }
                 }
             }
-            vi = clampLength(vi, maxSpeed);
-            v[i] = vi;
-            p[i] = x[i] + vi * dt;
+            vi = clampLength(vi, maxSp);
+            V[i] = vi;
+            setP(Pw, i - a, l, X[i] + vi * dt);
         }
-    });
-    stats.predictMs += msSince(t0);
-
-    // 3. Shape: global pull toward the carried rest pose, then sweeps of local constraints in the
-    // parent segment's frame, both compliant (XPBD), each sweep followed by the mass-weighted
-    // length projection.
-    t0 = Clock::now();
-    const int chainIters = P.constraintIterations;
-    if (globalWeight > 0 || bend || chainIters > 0) {
-        forStrands([&](size_t s) {
-            const uint32_t a = offsets[s], b = offsets[s + 1];
-            if (globalWeight > 0)
-                for (uint32_t i = a + 1; i < b; ++i)
-                    p[i] += (rootT.apply(rest[i]) - p[i]) * globalWeight;
-            if (bend) {
-                // Local shape: each segment toward its rest direction in the frame of its
-                // parent segment (carried from the root by parallel transport), a compliant
-                // constraint on the child and, with the opposite sign, its dynamic parent.
-                // Stiffness-proportional (XPBD) damping on the constraint's rate, measured
-                // against the start-of-substep shape, keeps the stiff local modes from
-                // fluttering without damping the swing of the strand.
-                if (bendDamping > 0) {
-                    Quatd frame = rootT.rotation;
-                    for (uint32_t i = a + 1; i < b; ++i) {
-                        shapeLambda[i] = Vec3d();
-                        const Vec3d want = frame.rotate(restSeg[i]);
-                        const Vec3d cur = x[i] - x[i - 1];
-                        bendTarget[i] = cur - want;  // C at the start of the substep
-                        if (restLen[i] > 0) frame = carryFrame(frame, want / restLen[i], cur);
-                    }
-                } else {
-                    for (uint32_t i = a + 1; i < b; ++i) shapeLambda[i] = Vec3d();
-                }
-                for (int it = 0; it < shapeIterations; ++it) {
-                    Quatd frame = rootT.rotation;
-                    for (uint32_t i = a + 1; i < b; ++i) {
-                        if (restLen[i] <= 0) continue;
-                        const double at = bendAlphaTilde;
-                        const double gamma = at * bendDamping * dt;  // alpha beta / dt (Macklin 2016)
-                        const Vec3d want = frame.rotate(restSeg[i]);
-                        const Vec3d c = p[i] - p[i - 1] - want;
-                        const double wp = i > a + 1 ? 1.0 : 0.0;
-                        Vec3d rhs = c * -1.0 - shapeLambda[i] * at;
-                        if (gamma > 0) rhs -= (c - bendTarget[i]) * gamma;
-                        const Vec3d dl = rhs / ((1 + gamma) * (1 + wp) + at);
-                        p[i] += dl;
-                        p[i - 1] -= dl * wp;
-                        shapeLambda[i] += dl;
-                        frame = carryFrame(frame, want / restLen[i], p[i] - p[i - 1]);
-                    }
-                    // Lengths after every sweep (block Gauss-Seidel), so that a stiff shape and
-                    // the length constraints settle together instead of trading corrections.
-                    if (chainIters > 0) projectChain(s, chainIters);
-                }
-            } else if (chainIters > 0) {
-                projectChain(s, chainIters);
-            }
-        });
+        if (c.step.damped)
+            for (uint32_t i = a + 1; i < b; ++i) setP(w.cur, i - a, l, X[i] - X[i - 1]);
     }
-    stats.shapeMs += msSince(t0);
+}
 
-    // 4. Follow-the-leader with collision response inside the sweep.
-    t0 = Clock::now();
-    forStrands([&](size_t s) {
-        const uint32_t a = offsets[s], b = offsets[s + 1];
-        int64_t contacts = 0;
-        contactWhich[a] = -1;
-        for (uint32_t i = a + 1; i < b; ++i) {
-            const Vec3d& parent = p[i - 1];
-            const double L = restLen[i];
-            const Vec3d before = p[i];
+// 3. Shape: global pull toward the carried rest pose, then sweeps of local constraints in the
+// parent segment's frame, both compliant (XPBD), each sweep followed by the mass-weighted
+// length projection (the scheme is described above ShapePack).
+void Solver::Impl::shapePackStage(const ShapePack& pk, const ShapeWork& wIn,
+                                  const SubstepConsts& c) {
+    if (globalWeight > 0)
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            const uint32_t a = offsets[pk.first + l], b = offsets[pk.first + l + 1];
+            for (uint32_t k = 1; k < b - a; ++k) {
+                const Vec3d q = getP(wIn.p, k, l);
+                setP(wIn.p, k, l, q + (c.rootT.apply(rest[a + k]) - q) * globalWeight);
+            }
+        }
+    if (!c.local || pk.points < 2) return;
+    ShapeWork w = wIn;
+    w.restSeg = packRestSeg.data() + 3 * pk.restBase;
+    w.restLen = packRestLen.data() + pk.restBase;
+    w.invRestLen = packInvRestLen.data() + pk.restBase;
+    shapeKernel(pk, w, c.step);
+}
+
+// 4. Follow-the-leader with collision response inside the sweep. The strands of a pack go
+// point by point side by side: each strand's chain is sequential, eight of them overlap.
+// Returns the particles in contact.
+int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
+                                 const SubstepConsts& c) {
+    Lane8* __restrict Pp = w.p;
+    const RigidTransform rootT = c.rootT;
+    const bool collide = c.collide;
+    const Vec3d* __restrict X = x.data();
+    const double* __restrict RL = restLen.data();
+    Vec3d* __restrict corrOut = sc.corr.data();
+    int32_t* __restrict contactOf = sc.contactWhich.data();
+    int64_t contacts = 0;
+    uint32_t first[kPackLanes], count[kPackLanes];
+    for (uint32_t l = 0; l < pk.lanes; ++l) {
+        first[l] = offsets[pk.first + l];
+        count[l] = offsets[pk.first + l + 1] - first[l];
+        contactOf[l] = -1;
+    }
+    for (uint32_t pt = 1; pt < pk.points; ++pt) {
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            if (pt >= count[l]) continue;
+            const uint32_t i = first[l] + pt;
+            const size_t e = size_t(pt) * kPackLanes + l;
+            const Vec3d parent = getP(Pp, pt - 1, l);
+            const double L = RL[i];
+            const Vec3d before = getP(Pp, pt, l);
             // Fallback direction for a particle that landed on its parent: the old segment,
-            // then the rest segment carried by the root.
-            Vec3d dir = normalizedOr(
-                p[i] - parent,
-                normalizedOr(x[i] - x[i - 1], normalizedOr(rootT.applyVector(restSeg[i]),
-                                                           Vec3d(0, -1, 0))));
-            Vec3d q = parent + dir * L;
+            // then the rest segment carried by the root (each tried only when needed).
+            const Vec3d seg = before - parent;
+            const double segLen = length(seg);
+            Vec3d q;
+            if (segLen > 1e-30) {
+                q = parent + seg * (L / segLen);
+            } else {
+                Vec3d dir = normalizedOr(X[i] - X[i - 1], Vec3d());
+                if (dir == Vec3d())
+                    dir = normalizedOr(rootT.applyVector(restSeg[i]), Vec3d(0, -1, 0));
+                q = parent + dir * L;
+            }
             const Vec3d qFree = q;
-            contactWhich[i] = -1;
+            contactOf[e] = -1;
             if (collide) {
-                const bool eased = ease < 1 && !easing.empty() && easing[i];
-                const double w = eased ? ease : 1.0;
+                const bool eased = c.ease < 1 && !easing.empty() && easing[i];
+                const double w = eased ? c.ease : 1.0;
                 // Project onto the part of the length sphere about the parent that lies outside
                 // the collider's tangent plane (offset by the margin); repeat for curvature.
                 const int tries = L > 0 ? (eased ? 1 : 6) : 0;
@@ -533,8 +755,8 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                         if (k == 0 && eased) easing[i] = 0;  // out: an ordinary point again
                         break;
                     }
-                    contactWhich[i] = which;
-                    contactN[i] = n;
+                    contactOf[e] = which;
+                    sc.contactN[e] = n;
                     const Vec3d onPlane = q + n * ((margin - d) * w);
                     const double h = dot(n, onPlane - parent) / L;  // needed cos(u, n)
                     const Vec3d u = (q - parent) / L;
@@ -545,59 +767,71 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
                     ut = normalizedOr(ut, Vec3d(1, 0, 0));
                     const double hh = std::max(h, -1.0);
                     // Nudge a hair past the plane so the next query sees it outside.
-                    const double c = std::min(1.0, hh + 1e-9);
-                    q = parent + (ut * std::sqrt(std::max(0.0, 1 - c * c)) + n * c) * L;
+                    const double cosU = std::min(1.0, hh + 1e-9);
+                    q = parent + (ut * std::sqrt(std::max(0.0, 1 - cosU * cosU)) + n * cosU) * L;
                 }
-                if (contactWhich[i] >= 0) {
+                if (contactOf[e] >= 0) {
                     ++contacts;
-                    contactPush[i] = std::max(0.0, dot(q - qFree, contactN[i])) / dt;
+                    sc.contactPush[e] = std::max(0.0, dot(q - qFree, sc.contactN[e])) / c.dt;
                 }
             }
-            p[i] = q;
-            corr[i] = q - before;
+            setP(Pp, pt, l, q);
+            corrOut[e] = q - before;
         }
-        strandContacts[s] = contacts;
-    });
-    stats.projectMs += msSince(t0);
+    }
+    return contacts;
+}
 
-    // 5. Velocities.
-    t0 = Clock::now();
-    const double keep = std::pow(P.damping, 1.0 / P.substeps);
-    const bool dftl = P.constraintIterations == 0;
-    const double mu = P.friction;
-    forStrands([&](size_t s) {
-        const uint32_t a = offsets[s], b = offsets[s + 1];
-        vOut[a] = (p[a] - x[a]) / dt;
-        v[a] = vOut[a];
-        x[a] = p[a];
-        for (uint32_t i = a + 1; i < b; ++i) {
-            Vec3d vi = (p[i] - x[i]) / dt;
+// 5. Velocities, damping, contact friction; the state moves to the new positions.
+void Solver::Impl::velocityPack(const ShapePack& pk, const ShapeWork& w, const PackScratch& sc,
+                                const SubstepConsts& c) {
+    const double dt = c.dt, invDt = 1.0 / c.dt, keep = c.keep, mu = params.friction;
+    const double maxSp = maxSpeed;
+    const bool dftl = c.dftl;
+    Vec3d* __restrict X = x.data();
+    Vec3d* __restrict V = v.data();
+    Vec3d* __restrict VO = vOut.data();
+    const Lane8* __restrict Pw = w.p;
+    const int32_t* __restrict contactOf = sc.contactWhich.data();
+    for (uint32_t l = 0; l < pk.lanes; ++l) {
+        const uint32_t a = offsets[pk.first + l], cnt = offsets[pk.first + l + 1] - a;
+        if (cnt == 0) continue;
+        const Vec3d pa = getP(Pw, 0, l);
+        VO[a] = (pa - X[a]) * invDt;
+        V[a] = VO[a];
+        X[a] = pa;
+        Vec3d parentV = V[a];  // the parent's new velocity, carried along the strand
+        for (uint32_t k = 1; k < cnt; ++k) {
+            const uint32_t i = a + k;
+            const size_t e = size_t(k) * kPackLanes + l;
+            const Vec3d pi = getP(Pw, k, l);
+            const Vec3d moved = (pi - X[i]) * invDt;
+            Vec3d vi = moved;
             // Pure DFTL: what FTL gave the child, the parent loses (with the mass-weighted
             // projection first, FTL's correction is round-off or a collider's push).
-            if (dftl && i + 1 < b) vi -= corr[i + 1] / dt;
-            if (contactWhich[i] >= 0) {
-                const Vec3d& n = contactN[i];
-                const Vec3d vc = colliders->surfaceVelocity(contactWhich[i], p[i], dt);
+            if (dftl && k + 1 < cnt) vi -= sc.corr[e + kPackLanes] * invDt;
+            if (contactOf[e] >= 0) {
+                const Vec3d& n = sc.contactN[e];
+                const Vec3d vc = colliders->surfaceVelocity(contactOf[e], pi, dt);
                 const Vec3d rel = vi - vc;
                 const double vn = dot(rel, n);
                 Vec3d vt = rel - n * vn;
                 const double vtl = length(vt);
                 // Coulomb: the tangential speed lost is at most mu times the normal speed
                 // the push removed (approach speed), whatever the substep.
-                const double jn = contactPush[i] + std::max(0.0, -vn);
+                const double jn = sc.contactPush[e] + std::max(0.0, -vn);
                 if (vtl > 1e-300) vt *= std::max(0.0, 1.0 - mu * jn / vtl);
                 // Normal component: move with the surface (no bounce, no launch).
                 vi = vc + vt;
             }
             // Damping: velocity relative to the parent keeps a fraction s_damping per frame.
-            if (keep < 1) vi = v[i - 1] + (vi - v[i - 1]) * keep;
-            v[i] = clampLength(vi, maxSpeed);
-            vOut[i] = clampLength((p[i] - x[i]) / dt, maxSpeed);
-            x[i] = p[i];
+            if (keep < 1) vi = parentV + (vi - parentV) * keep;
+            parentV = clampLength(vi, maxSp);
+            V[i] = parentV;
+            VO[i] = clampLength(moved, maxSp);
+            X[i] = pi;
         }
-    });
-    for (int64_t c : strandContacts) stats.contacts += c;
-    stats.velocityMs += msSince(t0);
+    }
 }
 
 const std::vector<Vec3d>& Solver::positions() const { return mImpl->x; }
