@@ -170,16 +170,18 @@ BakeStats BakeJob::run(FrameSink& sink, Progress* progress) {
     int done = 0;
     if (m.plan.method == Method::Sim || m.plan.guidesOnly) {
         // The solver starts at the scene's first frame whatever the range, and gives its own
-        // velocities: a chunk equals the same frames of the whole simulation.
-        SimRunStats ss = runSimulation(
-            m.data.desc, m.outputStrands(), &m.colliders, fr.first, fr.last,
-            [&](int f, const std::vector<Vec3f>& p, const std::vector<Vec3f>& v) {
-                checkCancelled(progress);
-                writer.push({f, p, v});
-                reportProgress(progress, "bake", ++done, fr.count());
-            },
-            progress);
-        st.guideMs = ss.simMs;
+        // velocities: a chunk equals the same frames of the whole simulation. The guides run
+        // at the scene's guide substeps, the full simulation at sim.substeps.
+        const SimFrameFn sinkFrame = [&](int f, const std::vector<Vec3f>& p, const std::vector<Vec3f>& v) {
+            checkCancelled(progress);
+            writer.push({f, p, v});
+            reportProgress(progress, "bake", ++done, fr.count());
+        };
+        SimRunStats ss = m.plan.guidesOnly ? runGuideSimulation(m.data.desc, m.outputStrands(), &m.colliders, fr.first,
+                                                                fr.last, sinkFrame, progress, &st.guideSubsteps)
+                                           : runSimulation(m.data.desc, m.outputStrands(), &m.colliders, fr.first,
+                                                           fr.last, sinkFrame, progress);
+        st.guideMs = ss.simMs + st.guideSubsteps.searchMs;
         st.solver = ss.solver;
         st.framesSimulated = ss.framesSimulated;
     } else {
@@ -213,6 +215,7 @@ BakeStats BakeJob::run(FrameSink& sink, Progress* progress) {
             },
             progress);
         st.guideMs = m.guides->ms();
+        st.guideSubsteps = m.guides->substeps();
         st.upresMs = ds.upresMs;
         st.srMs = ds.srMs;
         st.postMs = ds.postMs;

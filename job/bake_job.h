@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "core/base/progress.h"
+#include "core/pipeline/guide_sim.h"
 #include "core/scene/scene.h"
 #include "core/sim/solver.h"
 #include "core/strand/strand_set.h"
@@ -66,7 +67,11 @@ struct BakeSetupStats {
 struct BakeStats {
     int frames = 0;                    ///< frames written
     int extraFrames = 0;               ///< frames made only for the first frame's velocities
-    double guideMs = 0;                ///< guide simulation or cache reading (full simulation for sim)
+    double guideMs = 0;                ///< guide simulation (the auto substep search included) or
+                                       ///< cache reading (full simulation for sim)
+    /// The guides' substeps (guides.substeps, or what auto chose, with its sweep); substeps 0
+    /// when the guides came from a cache or method sim ran.
+    GuideSubstepChoice guideSubsteps;
     double upresMs = 0, srMs = 0, postMs = 0;
     double writeMs = 0;                ///< inside the sink (writer thread) and its finish()
     double writeWaitMs = 0;            ///< the frame loop blocked on the writer

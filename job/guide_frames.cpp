@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "core/base/error.h"
-#include "core/pipeline/simulate.h"
+#include "core/pipeline/guide_sim.h"
 #include "io/alembic/curve_cache.h"
 
 namespace hairsr {
@@ -24,10 +24,10 @@ public:
     int firstFrame() const override { return mScene.frameStart; }
     void run(int first, int last, const Emit& emit, Progress* progress) override {
         // The solver reports its own time; the sink's time is the dense stages.
-        SimRunStats st = runSimulation(
+        SimRunStats st = runGuideSimulation(
             mScene, mGuides, mColliders, first, last,
-            [&](int f, const std::vector<Vec3f>& p, const std::vector<Vec3f>&) { emit(f, p); }, progress);
-        mMs += st.simMs;
+            [&](int f, const std::vector<Vec3f>& p, const std::vector<Vec3f>&) { emit(f, p); }, progress, &mSubsteps);
+        mMs += st.simMs + mSubsteps.searchMs;
     }
 
 private:

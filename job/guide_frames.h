@@ -12,6 +12,7 @@
 #include "core/base/progress.h"
 #include "core/collide/collider_set.h"
 #include "core/pipeline/groom_setup.h"
+#include "core/pipeline/guide_sim.h"
 #include "core/scene/scene.h"
 
 namespace hairsr {
@@ -29,12 +30,17 @@ public:
     virtual void run(int first, int last, const Emit& emit, Progress* progress) = 0;
     /// Time spent making guide frames (simulating or reading), ms, not counting `emit`.
     double ms() const { return mMs; }
+    /// The substeps the guides were simulated at and how they were chosen (the scene's
+    /// guides.substeps; auto runs its search in run()); substeps 0 for a cache.
+    const GuideSubstepChoice& substeps() const { return mSubsteps; }
 
 protected:
     double mMs = 0;
+    GuideSubstepChoice mSubsteps;
 };
 
-/// The scene's guide simulation of `guides` (rest pose), from the scene's first frame; frames
+/// The scene's guide simulation of `guides` (rest pose) at the scene's guide substeps
+/// (runGuideSimulation: `guides.substeps`, auto by default), from the scene's first frame; frames
 /// before `first` are simulated but not emitted. `colliders` may be null.
 std::unique_ptr<GuideFrames> simulatedGuides(const SceneDesc& scene, const StrandSet& guides, ColliderSet* colliders);
 

@@ -379,19 +379,46 @@ struct Runner {
         for (auto& [k, v] : sims)
             if (v.second != gtCache && !o.keep) removeQuiet(v.second);
 
+        // Every guide method runs on converged guides: the scene's guides.substeps is the
+        // ground truth's count, so the guide strands move as they do in the ground truth and
+        // the error left is the synthesis's. One more row keeps field on the scene's cheap
+        // guides (sim.substeps) so that what converged guides buy stays visible.
+        const int cheap = c.data.desc.sim.substeps;
+        gtChoice.cheapGuideSubsteps = cheap;
+        const fs::path convergedScene =
+            writeGuideVariant(c.scene, S, c.dir / ("guides_s" + std::to_string(S) + ".json"));
+        struct GuideRun {
+            Method method;
+            std::string variant, file;
+            fs::path model, scene;
+            int guideSubsteps;
+        };
+        std::vector<GuideRun> runs;
+        const std::string guides = "guides=" + std::to_string(c.scene.spec.guides);
         for (Method m : o.methods) {
             if (m == Method::Sim) continue;
-            std::vector<std::pair<std::string, fs::path>> variants;
-            if (m == Method::Sr) variants = srVariants();
-            else variants.emplace_back("guides=" + std::to_string(c.scene.spec.guides), fs::path());
-            for (auto& [variant, model] : variants) {
-                const fs::path out = c.dir / (methodName(m) + (m == Method::Sr ? "_" + variant : std::string()) + ".abc");
-                ChildRun r = bakeOnce(c, c.scene.file, out, m, variant, model);
+            if (m == Method::Sr) {
+                for (auto& [variant, model] : srVariants())
+                    runs.push_back({m, variant, "sr_" + variant, model, convergedScene, S});
+                continue;
+            }
+            runs.push_back({m, guides, methodName(m), {}, convergedScene, S});
+            if (m == Method::Field && cheap != S)
+                runs.push_back({m, guides + ",substeps=" + std::to_string(cheap), "field_cheap_guides", {},
+                                writeGuideVariant(c.scene, cheap, c.dir / ("guides_s" + std::to_string(cheap) + ".json")),
+                                cheap});
+        }
+        for (const GuideRun& g : runs) {
+            {
+                const Method m = g.method;
+                const std::string& variant = g.variant;
+                const fs::path out = c.dir / (g.file + ".abc");
+                ChildRun r = bakeOnce(c, g.scene, out, m, variant, g.model);
                 if (!r.ok) {
                     skip(c, m, variant, r.lastLine.empty() ? "exit " + std::to_string(r.exitCode) : r.lastLine);
                     continue;
                 }
-                BenchRecord rec = record(c, m, variant, r, out, gtCache, gtJitter, c.data.desc.sim.substeps,
+                BenchRecord rec = record(c, m, variant, r, out, gtCache, gtJitter, g.guideSubsteps,
                                          c.data.desc.sim.iterations);
                 progress.info("bench:   pos err " + fmt("%.3f", 1000 * rec.m.posErrMean) + " mm (" +
                               fmt("%.2f", 100 * rec.m.posErrMeanRel) + "%), " + fmt("%.1f", gtMs / rec.msPerFrame) +
@@ -490,7 +517,8 @@ std::string benchJson(const BenchReport& rep) {
         json sw = json::array();
         for (auto& [s, mv] : g.sweep) sw.push_back({{"substeps", s}, {"doubled", 2 * s}, {"moved_rel", num(mv)}});
         j["ground_truth"].push_back({{"scene", g.scene}, {"strands", g.strands}, {"substeps", g.substeps},
-                                     {"iterations", g.iterations}, {"converged", g.converged}, {"sweep", sw}});
+                                     {"iterations", g.iterations}, {"converged", g.converged}, {"sweep", sw},
+                                     {"guide_substeps", g.substeps}, {"cheap_guide_substeps", g.cheapGuideSubsteps}});
     }
     j["results"] = json::array();
     for (auto& r : rep.results) {
@@ -539,7 +567,12 @@ std::string benchMarkdown(const BenchReport& rep) {
            << " iterations (" << (g.converged ? "" : "NOT converged; ") << "chosen on " << g.strands
            << " strands; mean move when substeps double:";
         for (auto& [s, mv] : g.sweep) md << " " << s << "->" << 2 * s << " " << fmt("%.2f", 100 * mv) << "%";
-        md << ").\n\n";
+        md << "). Guide methods simulate their guides at the same " << g.substeps
+           << " substeps (converged guides; their time includes it)";
+        if (g.cheapGuideSubsteps > 0 && g.cheapGuideSubsteps != g.substeps)
+            md << "; the `field` row of variant `...,substeps=" << g.cheapGuideSubsteps << "` uses the scene's cheap "
+               << g.cheapGuideSubsteps << "-substep guides";
+        md << ".\n\n";
     }
     std::vector<std::string> scenes;
     for (auto& r : rep.results)
@@ -619,6 +652,8 @@ void writeBenchPlot(const BenchReport& rep, const fs::path& png) {
             s.y.push_back(100 * r.m.posErrMeanRel);
             std::string label = methodName(r.method);
             if (r.method == Method::Sim) label = "sim " + r.variant;
+            else if (r.variant.find(",substeps=") != std::string::npos)
+                label += " " + r.variant.substr(r.variant.find(",substeps=") + 1) + " guides";
             else if (r.method == Method::Sr) label = "sr " + r.variant;
             s.labels.push_back(label);
         }

@@ -5,7 +5,9 @@
 // is its own (wait4 rusage); its cache is then read back frame by frame against the ground
 // truth's (bench_metrics.h). The ground truth is the full simulation of every dense strand at
 // the cheapest substep count whose result moves by less than 1% of strand length (mean over
-// samples and frames) when the substeps double, found on the smallest size of each scene.
+// samples and frames) when the substeps double, found on the smallest size of each scene. Every
+// guide method simulates its guides at that same count (converged guides: the error left is the
+// synthesis's), and `field` runs once more on the scene's cheap guides (sim.substeps).
 #pragma once
 
 #include <cstdint>
@@ -74,6 +76,9 @@ struct BenchGroundTruth {
     int substeps = 0, iterations = 0;
     bool converged = false;
     std::vector<std::pair<int, double>> sweep;  ///< (substeps S, mean move S -> 2S / strand length)
+    /// Guide methods simulate their guides at `substeps` (converged, guides.substeps of the scene
+    /// they bake); one field row at the scene's cheap sim.substeps (`cheapGuideSubsteps`).
+    int cheapGuideSubsteps = 0;
 };
 
 /// Cost of just writing the frames of a size (a CurveCacheWriter fed precomputed frames).

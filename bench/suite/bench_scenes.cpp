@@ -70,4 +70,12 @@ fs::path writeSceneVariant(const BenchScene& scene, int substeps, int iterations
     return file;
 }
 
+fs::path writeGuideVariant(const BenchScene& scene, int guideSubsteps, const fs::path& file) {
+    SceneDesc d = scene.desc;
+    d.guideSubsteps = guideSubsteps;
+    d.file = file;
+    saveScene(d, file);
+    return file;
+}
+
 }  // namespace hairsr

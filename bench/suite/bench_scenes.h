@@ -44,5 +44,8 @@ BenchScene writeBenchScene(const BenchSceneSpec& spec, int index, const std::fil
 /// scene, so its relative paths stay valid); returns `file`.
 std::filesystem::path writeSceneVariant(const BenchScene& scene, int substeps, int iterations,
                                         const std::filesystem::path& file);
+/// Writes a copy of `scene`'s description whose guides are simulated at `guideSubsteps`
+/// (`guides.substeps`; kGuideSubstepsAuto for auto) to `file`; returns `file`.
+std::filesystem::path writeGuideVariant(const BenchScene& scene, int guideSubsteps, const std::filesystem::path& file);
 
 }  // namespace hairsr

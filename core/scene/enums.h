@@ -78,4 +78,17 @@ inline constexpr EnumName<ParamMethod> kParamMethodNames[] = {
     {ParamMethod::Arap, "arap", "as-rigid-as-possible: less area distortion, iterative"},
 };
 
+/// The scene's up axis (`up_axis`): gravity's default points along its opposite, previews stand
+/// on it, and a groom that hangs along another axis is warned about (core/scene/up_axis.h).
+enum class UpAxis { PosX, NegX, PosY, NegY, PosZ, NegZ };
+
+inline constexpr EnumName<UpAxis> kUpAxisNames[] = {
+    {UpAxis::PosY, "+Y", "+Y up (Maya, Houdini, Unreal's FBX export, glTF; the default)"},
+    {UpAxis::PosZ, "+Z", "+Z up (Blender, 3ds Max, Unreal)"},
+    {UpAxis::PosX, "+X", "+X up"},
+    {UpAxis::NegX, "-X", "-X up"},
+    {UpAxis::NegY, "-Y", "-Y up"},
+    {UpAxis::NegZ, "-Z", "-Z up"},
+};
+
 }  // namespace hairsr

@@ -69,11 +69,24 @@ struct UpresSettings {
     uint64_t seed = 1;                ///< guide choice, grown roots, follow offsets
 };
 
+/// `guides.substeps` "auto": the cheapest count whose guide simulation moves by less than 1% of
+/// strand length when doubled (core/pipeline/guide_sim.h).
+constexpr int kGuideSubstepsAuto = 0;
+
+/// The unit vector of an up axis (+Y = (0, 1, 0)).
+Vec3d upVector(UpAxis axis);
+/// Standard gravity along -up, m/s^2 (+Y: (0, -9.81, 0), the SimParams default).
+Vec3d defaultGravity(UpAxis axis);
+
 struct SceneDesc {
     std::filesystem::path file;       ///< the scene file itself (empty when built in code)
     MeshSource scalp;                 ///< the scalp patch (or a head mesh it is found on)
     GroomSource groom;
     std::filesystem::path guideCache; ///< optional animated guide cache simulated by a DCC
+    /// Substeps per frame of the guide simulation (`guides.substeps`): a count in [1, 1000], or
+    /// kGuideSubstepsAuto (the default). sim.substeps is the full simulation's (method sim).
+    int guideSubsteps = kGuideSubstepsAuto;
+    UpAxis upAxis = UpAxis::PosY;     ///< `up_axis`; sim.gravity defaults to -9.81 m/s^2 along it
     std::vector<ColliderDesc> colliders;
     RigidMotion headMotion;
     int frameStart = 1, frameEnd = 1; ///< inclusive frame range
@@ -85,6 +98,7 @@ struct SceneDesc {
     UpresSettings upres;
 
     int frameCount() const { return frameEnd - frameStart + 1; }
+    Vec3d up() const { return upVector(upAxis); }
     /// The transform of a collider at `frame` (rest pose to world).
     RigidTransform colliderTransform(const ColliderDesc& c, double frame) const;
 };

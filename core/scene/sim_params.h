@@ -41,7 +41,8 @@ struct SimParams {
                                       ///< stiffness (XPBD damping); keeps the stiff local modes
                                       ///< from fluttering as the substeps grow [0, 10]
     // Forces.
-    Vec3d gravity{0, -9.81, 0};       ///< m/s^2, world frame
+    Vec3d gravity{0, -9.81, 0};       ///< m/s^2, world frame (a scene's default: -9.81 along
+                                      ///< -up_axis, core/scene/scene.h defaultGravity)
     double drag = 0.5;                ///< air drag rate, 1/s [0, 1000]
     Vec3d wind{0, 0, 0};              ///< wind velocity, m/s
     double turbulence = 0.0;          ///< turbulence amplitude, m/s [0, 100]

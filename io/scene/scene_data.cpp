@@ -2,6 +2,7 @@
 #include "io/scene/scene_data.h"
 
 #include "core/base/error.h"
+#include "core/scene/up_axis.h"
 #include "core/strand/resample.h"
 #include "io/curves/curve_formats.h"
 #include "io/mesh/mesh_import.h"
@@ -22,6 +23,10 @@ SceneData loadSceneData(const SceneDesc& desc, Progress* progress) {
     if (desc.samples) d.groom = resampleByArcLength(d.groom, desc.samples);
     d.groom.validate(desc.groom.path.string());
     if (d.groom.restLengths.empty()) d.groom.computeRestLengths();
+    if (progress) {
+        const std::string w = upAxisWarning(d.groom, desc.upAxis);
+        if (!w.empty()) progress->warn(desc.groom.path.filename().string() + ": " + w);
+    }
     reportProgress(progress, "load", 1, 2 + int64_t(desc.colliders.size()));
     checkCancelled(progress);
     if (!desc.scalp.empty()) {

@@ -20,7 +20,8 @@ struct SceneData {
 };
 
 /// Reads the groom, scalp and collider meshes of `desc`. Throws IoError / FormatError /
-/// ValueError naming the file (and strand) that is wrong.
+/// ValueError naming the file (and strand) that is wrong. Warns through `progress` when the
+/// groom looks like it hangs along another axis than the scene's up_axis (core/scene/up_axis.h).
 SceneData loadSceneData(const SceneDesc& desc, Progress* progress = nullptr);
 
 }  // namespace hairsr

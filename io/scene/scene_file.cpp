@@ -287,7 +287,18 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
     }
     if (const json* g = r.get("guides")) {
         ObjectReader gr(*g, "guides", file);
-        s.guideCache = gr.filePath("cache", true);
+        s.guideCache = gr.filePath("cache", false);
+        if (gr.has("cache") && s.guideCache.empty()) gr.fail("guides.cache", "must not be empty");
+        if (const json* n = gr.get("substeps")) {
+            if (n->is_string() && n->get<std::string>() == "auto") {
+                s.guideSubsteps = kGuideSubstepsAuto;
+            } else if (n->is_number_integer() && n->get<long long>() >= 1 && n->get<long long>() <= 1000) {
+                s.guideSubsteps = n->get<int>();
+            } else {
+                gr.fail("guides.substeps", std::string("must be \"auto\" or an integer in [1, 1000] (steps per frame), got ") +
+                                               (n->is_number() ? n->dump() : typeName(*n)));
+            }
+        }
         gr.finish();
     }
     if (const json* c = r.get("colliders")) {
@@ -296,6 +307,9 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
             s.colliders.push_back(readCollider((*c)[i], "colliders[" + std::to_string(i) + "]", file));
     }
     if (const json* m = r.get("head_motion")) s.headMotion = readMotion(*m, "head_motion", file);
+    s.upAxis = r.choice("up_axis", kUpAxisNames, s.upAxis);
+    // Gravity points down the up axis unless sim.gravity says otherwise.
+    s.sim.gravity = defaultGravity(s.upAxis);
     if (const json* sim = r.get("sim")) {
         ObjectReader sr(*sim, "sim", file);
         s.sim.visitFields(SimFieldReader{sr});
@@ -383,7 +397,11 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
     }
     j["groom"] = {{"file", relPath(s.groom.path, base)}, {"format", s.groom.format},
                   {"unit_scale", s.groom.unitScale}, {"samples", s.samples}};
-    if (!s.guideCache.empty()) j["guides"] = {{"cache", relPath(s.guideCache, base)}};
+    j["up_axis"] = enumName(kUpAxisNames, s.upAxis);
+    j["guides"] = json::object();
+    if (!s.guideCache.empty()) j["guides"]["cache"] = relPath(s.guideCache, base);
+    if (s.guideSubsteps == kGuideSubstepsAuto) j["guides"]["substeps"] = "auto";
+    else j["guides"]["substeps"] = s.guideSubsteps;
     json cols = json::array();
     for (const ColliderDesc& c : s.colliders) {
         json jc;

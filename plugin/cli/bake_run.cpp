@@ -77,6 +77,20 @@ BakeOutcome runBakeRequest(const BakeRequest& rq, CliProgress& progress) {
     t.add(plan.method == Method::Sim ? "full simulation" : plan.guidesOnly ? "guide simulation"
           : plan.guides == GuideSource::Cache ? "read guides" : "guide simulation",
           s.guideMs, "ms");
+    if (s.guideSubsteps.substeps > 0) {
+        const GuideSubstepChoice& g = s.guideSubsteps;
+        t.add(g.automatic ? "guide substeps (auto)" : "guide substeps", g.substeps, "");
+        for (const auto& [n, move] : g.sweep)
+            t.add("  guide move " + std::to_string(n) + "->" + std::to_string(2 * n) + " substeps", 100 * move, "% of length");
+        if (g.automatic) {
+            t.add("  guide substep search", g.searchMs, "ms");
+            t.add("  guides in the search", double(g.searchGuides), "");
+        }
+        progress.info("guides simulated at " + std::to_string(g.substeps) + " substeps" +
+                      (g.automatic ? std::string(g.converged ? " (auto: the cheapest count that moves < 1% when doubled)"
+                                                             : " (auto: not converged within the candidates)")
+                                   : std::string(" (guides.substeps)")));
+    }
     if (!sim) {
         t.add("upres", s.upresMs, "ms");
         t.add("sr", s.srMs, "ms");

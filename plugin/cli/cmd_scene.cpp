@@ -50,7 +50,10 @@ int runSceneCheck(const std::string& file, bool load, const GlobalOptions& g) {
         std::printf(", %zu guides, %zu dense strands, scalp %zu triangles from %s", gs->guides.strandCount(),
                     gs->dense.strandCount(), gs->scalpPatch.triangleCount(), gs->scalpSource.c_str());
     if (job->plan().method == Method::Sr) std::printf(", model %s", job->plan().model.string().c_str());
-    std::printf(")\n");
+    if (job->groom() && job->plan().guides == GuideSource::Simulate)
+        std::printf(", guide substeps %s",
+                    s.guideSubsteps == kGuideSubstepsAuto ? "auto" : std::to_string(s.guideSubsteps).c_str());
+    std::printf(", up %s)\n", enumName(kUpAxisNames, s.upAxis));
     return 0;
 }
 

@@ -52,6 +52,7 @@ void writePreview(const std::filesystem::path& cache, const std::filesystem::pat
         o.height = 420;
         o.textScale = 2;
         o.fitBounds = bounds;
+        o.camera.up = desc.up();  // the front view of the scene's up axis
         o.maxStrands = 60000;
         o.caption = "frame " + std::to_string(reader.info().firstFrame + samples[i]);
         std::vector<const TriMesh*> ptrs;

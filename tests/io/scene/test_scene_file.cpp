@@ -137,3 +137,52 @@ TEST(SceneFile, SaveAndLoad) {
     EXPECT_FALSE(missing.empty());
     fs::remove_all(dir);
 }
+
+TEST(SceneFile, GuideSubstepsAreAutoByDefaultAFixedCountOrAuto) {
+    SceneDesc s = parseScene(R"({"hairsr_scene":1,"groom":{"file":"g.hair"}})", "/scenes/a.json");
+    EXPECT_EQ(s.guideSubsteps, kGuideSubstepsAuto);
+    EXPECT_TRUE(s.guideCache.empty());
+    s = parseScene(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"guides":{"substeps":16}})", "/scenes/a.json");
+    EXPECT_EQ(s.guideSubsteps, 16);
+    EXPECT_EQ(s.sim.substeps, 4);  // the full simulation keeps its own
+    EXPECT_TRUE(s.guideCache.empty());
+    EXPECT_EQ(parseScene(sceneToJson(s, "/scenes"), "/scenes/a.json").guideSubsteps, 16);
+    s = parseScene(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"guides":{"substeps":"auto","cache":"g.abc"}})", "/scenes/a.json");
+    EXPECT_EQ(s.guideSubsteps, kGuideSubstepsAuto);
+    EXPECT_EQ(s.guideCache, fs::path("/scenes/g.abc"));
+    const SceneDesc t = parseScene(sceneToJson(s, "/scenes"), "/scenes/a.json");
+    EXPECT_EQ(t.guideSubsteps, kGuideSubstepsAuto);
+    EXPECT_EQ(t.guideCache, s.guideCache);
+    for (const char* bad : {R"("fast")", "0", "1001", "2.5", "true"}) {
+        const std::string m =
+            messageOf(std::string(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"guides":{"substeps":)") + bad + "}}");
+        EXPECT_NE(m.find("guides.substeps: must be \"auto\" or an integer in [1, 1000]"), std::string::npos) << bad << ": " << m;
+    }
+    EXPECT_NE(messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"guides":{"cache":""}})").find("guides.cache: must not be empty"),
+              std::string::npos);
+    EXPECT_NE(messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"guides":{"sub":1}})").find("guides.sub: unknown key"),
+              std::string::npos);
+}
+
+TEST(SceneFile, UpAxisSetsGravitysDefaultUnlessGravityIsGiven) {
+    SceneDesc s = parseScene(R"({"hairsr_scene":1,"groom":{"file":"g.hair"}})", "/scenes/a.json");
+    EXPECT_EQ(s.upAxis, UpAxis::PosY);
+    EXPECT_EQ(s.sim.gravity, Vec3d(0, -9.81, 0));
+    const std::pair<const char*, Vec3d> cases[] = {{"+Z", {0, 0, -9.81}}, {"+X", {-9.81, 0, 0}}, {"-Y", {0, 9.81, 0}},
+                                                   {"-Z", {0, 0, 9.81}}, {"-X", {9.81, 0, 0}}, {"+Y", {0, -9.81, 0}}};
+    for (const auto& [name, g] : cases) {
+        s = parseScene(std::string(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"up_axis":")") + name + "\"}", "/scenes/a.json");
+        EXPECT_EQ(enumName(kUpAxisNames, s.upAxis), std::string(name));
+        EXPECT_EQ(s.sim.gravity, g) << name;
+        EXPECT_EQ(s.up() * -9.81, g) << name;
+        const SceneDesc t = parseScene(sceneToJson(s, "/scenes"), "/scenes/a.json");
+        EXPECT_EQ(t.upAxis, s.upAxis);
+        EXPECT_EQ(t.sim.gravity, g);
+    }
+    // An explicit gravity wins whatever the up axis.
+    s = parseScene(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"up_axis":"+Z","sim":{"gravity":[0,-1,0]}})", "/scenes/a.json");
+    EXPECT_EQ(s.upAxis, UpAxis::PosZ);
+    EXPECT_EQ(s.sim.gravity, Vec3d(0, -1, 0));
+    const std::string m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"up_axis":"z"})");
+    EXPECT_NE(m.find("up_axis: must be +Y, +Z, +X, -X, -Y or -Z, got \"z\""), std::string::npos) << m;
+}
