@@ -14,6 +14,12 @@
 
 namespace hairsr {
 
+/// Frame numbers a scene or an option may use: |frame| <= kMaxFrameNumber (so frame loops and
+/// frame counts never overflow an int).
+constexpr int kMaxFrameNumber = 10000000;
+/// Frames per second a scene may use: (0, kMaxFps].
+constexpr double kMaxFps = 10000;
+
 struct MeshSource {
     std::filesystem::path path;   ///< OBJ, PLY, FBX, glTF, ... (through assimp)
     std::string object;           ///< object/mesh name inside the file; empty = all meshes

@@ -8,9 +8,9 @@
 #include <cctype>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 
 #include "core/base/error.h"
+#include "core/base/input_file.h"
 #include "io/curves/curve_codecs.h"
 #include "io/mesh/mesh_import.h"
 
@@ -64,21 +64,17 @@ std::string curveFormatName(CurveFormat f) {
 }
 
 CurveFormat detectCurveFormat(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (!std::filesystem::exists(path, ec)) throw IoError(path.string() + ": no such file");
-    if (std::filesystem::is_directory(path, ec))
-        throw IoError(path.string() + ": is a directory, not a file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path.string() + ": cannot be opened for reading");
     char magic[8] = {};
-    in.read(magic, sizeof magic);
-    const std::streamsize got = in.gcount();
+    size_t got = 0;
+    {
+        std::FILE* fp = openInputFile(path);  // refuses FIFOs, devices, directories, ...
+        got = std::fread(magic, 1, sizeof magic, fp);
+        std::fclose(fp);
+    }
     if (got >= 4 && std::memcmp(magic, "HAIR", 4) == 0) return CurveFormat::CyHair;
+    // Alembic archives of either back end, whatever the extension says.
     if (got >= 8 && std::memcmp(magic, kHdf5Signature, 8) == 0) return CurveFormat::AlembicCache;
-    if (got >= 5 && std::memcmp(magic, "Ogawa", 5) == 0)
-        throw FormatError(path.string() +
-                          ": an Ogawa-layout Alembic file; hairsr reads the HDF5 layout only "
-                          "(re-export it with HDF5 or convert it)");
+    if (got >= 5 && std::memcmp(magic, "Ogawa", 5) == 0) return CurveFormat::AlembicCache;
     const CurveFormat byExt = formatFromExtension(path);
     // TressFX has no magic, but its version field (float 4.0) is a strong hint when the
     // extension says nothing (a USC strand count of 0x40800000 would need 4 GB).
@@ -110,7 +106,8 @@ StrandSet readCurves(const std::filesystem::path& path, CurveFormat format, doub
             info.fileStrands = strands.strandCount();
             break;
         case CurveFormat::AlembicCache:
-            // A curve cache as a groom: its first frame.
+            // A curve cache (HDF5 or Ogawa) as a groom: its first frame, with the root UVs
+            // and guide ids it carries.
             strands = CurveCacheReader(path).frame(0);
             info.fileStrands = strands.strandCount();
             break;
