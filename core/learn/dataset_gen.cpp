@@ -7,6 +7,7 @@
 #include "core/base/error.h"
 #include "core/base/progress.h"
 #include "core/pipeline/colliders.h"
+#include "core/pipeline/guide_sim.h"
 #include "core/pipeline/simulate.h"
 
 namespace hairsr {
@@ -42,12 +43,13 @@ PairedFrames simulatePaired(const SceneDesc& scene, const GroomSetup& groom, Col
     PairedFrames out;
     out.firstFrame = scene.frameStart;
     auto t0 = std::chrono::steady_clock::now();
-    runSimulation(scene, groom.guides, colliders, scene.frameStart, scene.frameEnd,
-                  [&](int frame, const std::vector<Vec3f>& p, const std::vector<Vec3f>&) {
-                      out.guides.push_back(p);
-                      out.heads.push_back(scene.headMotion.at(frame));
-                  },
-                  &inner);
+    // The guides at the scene's guides.substeps (auto: converged), as a bake simulates them.
+    runGuideSimulation(scene, groom.guides, colliders, scene.frameStart, scene.frameEnd,
+                       [&](int frame, const std::vector<Vec3f>& p, const std::vector<Vec3f>&) {
+                           out.guides.push_back(p);
+                           out.heads.push_back(scene.headMotion.at(frame));
+                       },
+                       &inner);
     out.guideSimMs = secondsSince(t0) * 1000;
     t0 = std::chrono::steady_clock::now();
     SceneDesc denseScene = scene;

@@ -31,9 +31,9 @@ struct PairedFrames {
 
 /// Runs the guide and the dense simulation of `scene` (frames frameStart..frameEnd).
 /// `colliders` may be null. Reports "sim" through `progress` only for cancel/warnings.
-/// `denseSubsteps` > 0 runs the dense simulation (the reference) at that many substeps instead
-/// of the scene's, the guides staying at the scene's: a converged reference for guides
-/// simulated as cheaply as in production.
+/// The guides run at the scene's guides.substeps (core/pipeline/guide_sim.h; auto by default),
+/// as a bake runs them. `denseSubsteps` > 0 runs the dense simulation (the reference) at that
+/// many substeps instead of the scene's sim.substeps.
 PairedFrames simulatePaired(const SceneDesc& scene, const GroomSetup& groom, ColliderSet* colliders,
                             Progress* progress = nullptr, int denseSubsteps = 0);
 

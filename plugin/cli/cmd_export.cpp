@@ -115,14 +115,9 @@ int runExportNpy(const ExportArgs& a, const GlobalOptions& g) {
     const CurveCacheInfo& info = reader.info();
     int first = 0, last = info.frames - 1;
     if (!a.frames.empty()) {
-        std::pair<int, int> r;
-        try {
-            r = parseFrameRange(a.frames);
-        } catch (const std::invalid_argument& e) {
-            throw ValueError(e.what());
-        }
+        const FrameRange r = parseFrameRange(a.frames);
         first = r.first - info.firstFrame;
-        last = r.second - info.firstFrame;
+        last = r.last - info.firstFrame;
         if (first < 0 || last >= info.frames || first > last)
             throw ValueError(a.cache + ": --frames " + a.frames + " is outside the cache's frames " +
                              std::to_string(info.firstFrame) + "-" + std::to_string(info.firstFrame + info.frames - 1));

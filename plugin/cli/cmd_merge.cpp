@@ -28,7 +28,9 @@ int runMerge(const MergeArgs& a, const GlobalOptions& g) {
     try {
         CacheMergeOptions opt;
         if (!a.frames.empty()) {
-            std::tie(opt.expectFirst, opt.expectLast) = parseFrameRange(a.frames);
+            const FrameRange r = parseFrameRange(a.frames);
+            opt.expectFirst = r.first;
+            opt.expectLast = r.last;
             if (opt.expectFirst == 0 && opt.expectLast == 0)
                 throw ValueError("merge: --frames 0-0 cannot be told from no range; give the chunks' frames");
         }

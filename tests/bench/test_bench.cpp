@@ -209,7 +209,7 @@ TEST(BenchRun, TinyBenchEndToEnd) {
     o.frames = 4;
     o.lrSize = 8;
     o.hrSize = 16;
-    o.methods = {Method::Sim, Method::Interp, Method::InterpFtl, Method::Sr};
+    o.methods = {Method::Sim, Method::Interp, Method::InterpFtl, Method::Field, Method::Sr};
     o.substepCandidates = {1, 2};
     o.convergence = 0.5;  // any: the first candidate wins
     o.work = d / "work";
@@ -254,6 +254,16 @@ TEST(BenchRun, TinyBenchEndToEnd) {
     EXPECT_LT(ftl["len_err_max"].get<double>(), 1e-3);
     EXPECT_GT(ip["len_err_max"].get<double>(), ftl["len_err_max"].get<double>());
     EXPECT_GT(ip["jitter_ratio"].get<double>(), 0.0);
+    // Guide methods ran on guides at the ground truth's substeps (1); field once more on the
+    // scene's cheap guides (sim.substeps, 4), and the two differ.
+    EXPECT_EQ(j["ground_truth"][0]["guide_substeps"].get<int>(), 1);
+    EXPECT_EQ(j["ground_truth"][0]["cheap_guide_substeps"].get<int>(), 4);
+    ASSERT_TRUE(byMethod.count("field/guides=24"));
+    ASSERT_TRUE(byMethod.count("field/guides=24,substeps=4"));
+    EXPECT_NE(byMethod["field/guides=24"]["pos_err_mean"].get<double>(),
+              byMethod["field/guides=24,substeps=4"]["pos_err_mean"].get<double>());
+    EXPECT_FALSE(byMethod.count("interp-ftl/guides=24,substeps=4"));
+    EXPECT_NE(benchMarkdown(rep).find("uses the scene's cheap 4-substep guides"), std::string::npos);
     // A cheaper setting below the ground truth's single substep: iterations 1.
     EXPECT_TRUE(byMethod.count("sim/substeps=1,iterations=1"));
     // sr either ran or is listed as skipped with its reason; never silently missing.
