@@ -5,6 +5,7 @@
 // strip's strands spread over the grid instead of a band of a few texels.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -70,10 +71,15 @@ Errors evaluateShape(const Shape& s) {
     Errors e;
     e.field = r[0].error.mean;
     e.interpFtl = r[1].error.mean;
-    const Box3f b = g.scalpPatch.bounds();
-    (void)b;
-    std::printf("%s: %zu strands, %zu guides, field %.3f mm, interp-ftl %.3f mm (%.2fx)\n", s.name,
-                g.dense.strandCount(), g.guides.strandCount(), 1e3 * e.field, 1e3 * e.interpFtl, e.field / e.interpFtl);
+    // The roots' extent in UV, long side over short side (the chart keeps the scalp's aspect).
+    float u0 = 1, u1 = 0, v0 = 1, v1 = 0;
+    for (const Vec2f& uv : g.dense.rootUVs) {
+        u0 = std::min(u0, uv.x), u1 = std::max(u1, uv.x), v0 = std::min(v0, uv.y), v1 = std::max(v1, uv.y);
+    }
+    e.aspect = std::max(u1 - u0, v1 - v0) / std::max(1e-6f, std::min(u1 - u0, v1 - v0));
+    std::printf("%s: %zu strands, %zu guides, roots' UV aspect %.1f, field %.3f mm, interp-ftl %.3f mm (%.3fx)\n",
+                s.name, g.dense.strandCount(), g.guides.strandCount(), e.aspect, 1e3 * e.field, 1e3 * e.interpFtl,
+                e.field / e.interpFtl);
     return e;
 }
 
@@ -81,12 +87,14 @@ Errors evaluateShape(const Shape& s) {
 
 TEST(ChartShapes, TheGeometryImageKeepsUpWithInterpolationOnAStripScalp) {
     const Errors e = evaluateShape({"strip", 1.2, 0.02});
+    EXPECT_GT(e.aspect, 4);  // a strip, long and narrow, in UV too
     ASSERT_GT(e.interpFtl, 1e-4);
     EXPECT_LE(e.field, e.interpFtl);
 }
 
 TEST(ChartShapes, TheGeometryImageKeepsUpWithInterpolationOnACrownPatch) {
     const Errors e = evaluateShape({"crown", 0.5, 0});
+    EXPECT_LT(e.aspect, 1.5);  // a round patch
     ASSERT_GT(e.interpFtl, 1e-4);
     EXPECT_LE(e.field, e.interpFtl);
 }
