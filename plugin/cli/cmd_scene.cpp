@@ -49,6 +49,10 @@ int runSceneCheck(const std::string& file, bool load, const GlobalOptions& g) {
     if (const GroomSetup* gs = job->groom())
         std::printf(", %zu guides, %zu dense strands", gs->guides.strandCount(), gs->dense.strandCount());
     if (job->plan().method == Method::Sr) std::printf(", model %s", job->plan().model.string().c_str());
+    if (job->groom() && job->plan().guides == GuideSource::Simulate)
+        std::printf(", guide substeps %s",
+                    s.guideSubsteps == kGuideSubstepsAuto ? "auto" : std::to_string(s.guideSubsteps).c_str());
+    std::printf(", up %s", enumName(kUpAxisNames, s.upAxis));
     std::printf(")\n");
     if (const GroomSetup* gs = job->groom()) {
         // The scalp, derived or given: what the hair grows from.
