@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Strand geometry images (seed paper, section 2 of DESIGN.md) in two modes:
+// Strand geometry images (seed paper; docs/model.md) in two modes:
 //  - paper mode: positions normalised by the simulation bounds, c = (x - x_min) / |x_max - x_min|
 //    (Eq. 1) and back x = c |x_max - x_min| + x_min (Eq. 2); real-valued, 3 channels per sample
 //    (root only: 3 channels);

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Choosing guides from a dense groom (input (b) of DESIGN.md section 3): farthest-point sampling
+// Choosing guides from a dense groom (input (b) of docs/architecture.md): farthest-point sampling
 // of the root UVs, or the strand nearest to the centre of each occupied cell of a UV grid.
 // Deterministic for a given seed.
 #pragma once
@@ -27,7 +27,7 @@ std::vector<uint32_t> selectGuidesNearGrid(const std::vector<Vec2f>& uvs, const 
 /// NearestToGrid with the square grid whose occupied-cell count is closest to `count`.
 std::vector<uint32_t> selectGuidesNearGrid(const std::vector<Vec2f>& uvs, size_t count);
 
-/// Dispatch on `method` with a ratio in (0, 1] (DESIGN.md suggests 5-20%).
+/// Dispatch on `method` with a ratio in (0, 1] (5-20% is usual).
 std::vector<uint32_t> selectGuides(const std::vector<Vec2f>& uvs, double ratio, GuideSelection method,
                                    uint64_t seed = 1);
 

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // Reconstruction of dense strands from geometry images:
-//  - the seed paper's blend (Eq. 5-6 as read in DESIGN.md): a new strand's particle j is the
+//  - the seed paper's blend (Eq. 5-6 as read in docs/model.md): a new strand's particle j is the
 //    weighted sum of particle j of its neighbour strands (the 4 corners of its LR quad, or the 3
 //    guides of its Delaunay triangle), with normalised inverse distances between the new root's
 //    predicted colour and each neighbour's root colour as weights;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Paired simulations and SR training samples (DESIGN.md section 2.1): for each scene the guides
+// Paired simulations and SR training samples (docs/model.md): for each scene the guides
 // (chosen from the dense groom by prepareGroom) and the full dense groom are simulated under the
 // same motion and colliders; every frame gives one SrSample (srSample of the guides, target from
 // the dense strands, sr_features.h).

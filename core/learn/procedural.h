@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // A procedural family of hair scenes built in code, the training and evaluation data of the
-// SR network (DESIGN.md section 2.1: training pairs from physics). Heads are ellipsoids of
+// SR network (docs/model.md: training pairs from physics). Heads are ellipsoids of
 // several sizes (a sphere when the axes agree) with a scalp cap patch of the same surface and
 // the head mesh plus a neck capsule as colliders; grooms run from 2 cm to 60 cm, straight to
 // curly, with per-strand differences in length, bend and curl phase; gravity, wind with

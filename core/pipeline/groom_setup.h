@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Preparing a scene's groom for up-resolution (DESIGN.md section 3): the scalp patch and its
+// Preparing a scene's groom for up-resolution (docs/architecture.md): the scalp patch and its
 // UV parameterisation, every root bound to it, the guides chosen from the dense groom (or the
 // dense hair grown from a guides-only groom), and the Upres object that turns simulated guides
 // into dense strands. Built once per run; shared by sim --guides, upres, bake, bench, dataset.

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // A root frame: an orthonormal basis at a point of the scalp (tangent along dP/du, bitangent,
 // outward normal). Strand deformations are stored in this frame so that they do not change when
-// the head moves rigidly (DESIGN.md section 3).
+// the head moves rigidly (docs/architecture.md).
 #pragma once
 
 #include "core/base/transform.h"

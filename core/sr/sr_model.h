@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // The strand super-resolution network: configuration, one training/inference sample, and the
-// trained model used at inference. The architecture follows the seed paper (DESIGN.md section
-// 2.3): a first convolution, residual blocks of two convolutions, x2 upscaling (x4 as two x2
+// trained model used at inference. The architecture follows the seed paper (docs/model.md):
+// a first convolution, residual blocks of two convolutions, x2 upscaling (x4 as two x2
 // stages), then a few convolutions; it predicts the residual r = y - up(x) over the bilinearly
 // upscaled input (paper Eq. 3-4). Beyond the paper, the tail also sees static per-texel HR
-// channels (DESIGN.md section 3 "What the network sees"), and texels where the exact guide is
+// channels (docs/model.md, what the network sees), and texels where the exact guide is
 // known take the guide value. LibTorch lives only in the .cpp files of this module.
 //
 // Image layout everywhere: channel-major float32, [channels x rows x cols], row-major, texel

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// LibTorch leaf: the SR network (seed paper, DESIGN.md 2.3, plus static HR channels), model
+// LibTorch leaf: the SR network (seed paper, docs/model.md, plus static HR channels), model
 // files, batched inference without autograd, and evaluation.
 #include "core/sr/sr_net.h"
 

@@ -15,7 +15,7 @@
 
 namespace hairsr {
 
-/// The paper's residual network (DESIGN.md 2.3) with static HR channels in the tail.
+/// The paper's residual network (docs/model.md) with static HR channels in the tail.
 ///   head:   conv3x3 C -> F at LR
 ///   blocks: x + conv3x3(relu(conv3x3(x))), `blocks` times, then a skip from the head
 ///   up:     (conv3x3 F -> 4F, pixel shuffle x2) once for x2, twice for x4

@@ -29,7 +29,7 @@ struct SrGuideFrame {
 
 /// The super-resolution step: an HR deformation field from an LR one (the network). The
 /// pipeline passes the Upres object so the function can read masks and guide layout, and the
-/// frame's guides so the HR texels holding a guide can take its exact values (DESIGN.md 3,
+/// frame's guides so the HR texels holding a guide can take its exact values (docs/model.md,
 /// "What the network sees"). Called with only the LR image (the two-argument form), the field
 /// is the network's alone.
 class SuperResolve {

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Growing a dense rest groom from guides (input (a) of DESIGN.md section 3, guides only):
+// Growing a dense rest groom from guides (input (a) of docs/architecture.md, guides only):
 // roots scattered over the scalp by area, rest shapes interpolated from the guides in their root
 // frames (like DCC child hair); and TressFX-style follow hairs (a random root offset around each
 // guide, the guide's shape translated). Deterministic for a given seed.

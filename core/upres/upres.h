@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Dense strands from simulated guides, every method side by side (DESIGN.md section 5):
+// Dense strands from simulated guides, every method side by side (docs/benchmarks.md):
 //  - interp:     DCC child-hair style, the k (4) nearest guides by rest root distance with
 //                inverse-distance weights, blended world-space displacement (as Blender's child
 //                hair "interpolated" and Interpolate Curves do);
@@ -37,7 +37,7 @@ struct UpresOptions {
     int interpNeighbours = 4;     ///< interp: guides blended per dense strand, 1..4
     double idwPower = 1.0;        ///< interp: weight = 1 / distance^power, > 0
     /// Dense strands marked as guides (isGuide = 1, guideIds = g) take guide g's positions
-    /// exactly in every method (DESIGN.md: guide texels replaced by the exact guide values).
+    /// exactly in every method (docs/model.md: guide texels replaced by the exact guide values).
     bool snapGuides = true;
     /// What the LR/HR field images hold (lrDeformation, fromField, the field method and the SR
     /// network): GiMode::Deformation (root-frame displacements, the default) or

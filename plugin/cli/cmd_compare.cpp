@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `hairsr compare CACHE REFERENCE`: how far one animated curve cache is from another, with the
-// metrics of `hairsr bench` (DESIGN.md section 5). Used to check that a simulation has
+// metrics of `hairsr bench` (docs/benchmarks.md). Used to check that a simulation has
 // converged (the same scene at N and 2N substeps) or how close a bake comes to a reference.
 #include <cmath>
 #include <cstdio>

@@ -414,7 +414,7 @@ int runTrainData(const TrainArgs& a, const GlobalOptions& g) {
 }
 
 /// Position error of the trained model, the `--compare` model and the network-free methods on
-/// the held-out motions (DESIGN.md section 5), printed as a markdown table.
+/// the held-out motions (docs/benchmarks.md), printed as a markdown table.
 void reportHeldOut(const TrainArgs& a, const GlobalOptions& g, RunContext& ctx, const std::vector<SceneDesc>& scenes,
                    const std::vector<PairedFrames>& frames, CliProgress& progress) {
     const Upres& up = *ctx.groom->upres;

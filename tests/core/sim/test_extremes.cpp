@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The extremes matrix (DESIGN.md section 7): every case ends with finite output, lengths kept
+// The extremes matrix (docs/testing.md): every case ends with finite output, lengths kept
 // and velocities bounded.
 #include <gtest/gtest.h>
 

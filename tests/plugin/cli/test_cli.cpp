@@ -353,9 +353,31 @@ TEST_F(CliTest, CompareMeasuresTheDistanceBetweenCaches) {
     EXPECT_EQ(r.code, 2);
 }
 
+TEST_F(CliTest, TrainSceneTrainsAPerStrandDecoderThatBakesItsScene) {
+    // The default decoder: trained on the scene's own simulated dense strands, then baked.
+    fs::path s = scene(R"({"hairsr_scene": 1, "frames": {"start": 1, "end": 6, "fps": 24},
+        "scalp": {"mesh": )" + ex("scalp.obj") + R"(},
+        "groom": {"file": )" + ex("groom.hair") + R"(, "samples": 8},
+        "upres": {"guide_ratio": 0.05, "lr_size": 8, "hr_size": 16},
+        "colliders": [{"type": "sphere", "center": [0, 1.6, 0], "radius": 0.1, "attach": "head"}]})");
+    const fs::path model = mDir / "strand.hsrm";
+    Result r = run(hairsrBin() + " train --scene " + s.string() + " -o " + model.string() +
+                   " --motions 2 --val-motions 1 --frames 6 --steps 20 --threads 1 --compare none --progress plain");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_NE(r.err.find("per-strand decoder"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("| interp-ftl |"), std::string::npos) << r.err;
+    const fs::path out = mDir / "dense.abc";
+    r = run(bakeBin() + " " + s.string() + " -o " + out.string() + " --method sr --model " + model.string() +
+            " --threads 1 --progress none");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(hairsr::CurveCacheReader(out).info().frames, 6);
+}
+
 TEST_F(CliTest, TrainSceneWritesAModelThatBakesAndRefusesAModelOfAnotherShape) {
     // The example's groom at 8 samples on a small grid, a few short motions, a few steps: the
-    // whole --scene path (paired simulations, training, the held-out table) in seconds.
+    // whole --scene path (paired simulations, training, the held-out table) in seconds, for the
+    // paper's image network (its grid and channels are fixed by the model; the per-strand
+    // decoder serves any grid, tests/core/learn/test_strand_decoder.cpp).
     auto sceneWithSamples = [&](int samples) {
         return scene(R"({"hairsr_scene": 1, "frames": {"start": 1, "end": 6, "fps": 24},
             "scalp": {"mesh": )" + ex("scalp.obj") + R"(},
@@ -366,8 +388,8 @@ TEST_F(CliTest, TrainSceneWritesAModelThatBakesAndRefusesAModelOfAnotherShape) {
     fs::path s = sceneWithSamples(8);
     const fs::path model = mDir / "groom.hsrm";
     Result r = run(hairsrBin() + " train --scene " + s.string() + " -o " + model.string() +
-                   " --from-scratch --size small --units length --motions 2 --val-motions 1 --frames 6 --steps 20"
-                   " --threads 1 --compare none --progress plain");
+                   " --decoder image --from-scratch --size small --units length --motions 2 --val-motions 1 --frames 6"
+                   " --steps 20 --threads 1 --compare none --progress plain");
     ASSERT_EQ(r.code, 0) << r.err;
     EXPECT_TRUE(r.out.empty()) << "stdout carries data only: " << r.out;
     EXPECT_NE(r.err.find("wrote " + model.string()), std::string::npos) << r.err;
@@ -387,7 +409,7 @@ TEST_F(CliTest, TrainSceneWritesAModelThatBakesAndRefusesAModelOfAnotherShape) {
     fs::path other = sceneWithSamples(6);
     const fs::path bad = mDir / "bad.hsrm";
     r = run(hairsrBin() + " train --scene " + other.string() + " -o " + bad.string() + " --init " + model.string() +
-            " --motions 1 --val-motions 0 --frames 4 --steps 2 --threads 1 --progress none");
+            " --decoder image --motions 1 --val-motions 0 --frames 4 --steps 2 --threads 1 --progress none");
     EXPECT_EQ(r.code, 1) << r.err;
     EXPECT_EQ(lines(r.err), "1") << r.err;
     EXPECT_NE(r.err.find("channels"), std::string::npos) << r.err;
