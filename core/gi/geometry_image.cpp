@@ -14,7 +14,8 @@ namespace hairsr {
 
 GeometryImage::GeometryImage(const GridSpec& grid, GiMode m, uint32_t samplesPerTexel,
                              std::vector<uint8_t> chartMask)
-    : width(grid.width), height(grid.height), channels(int(3 * samplesPerTexel)), mode(m),
+    : width(grid.width), height(grid.height), channels(int(3 * samplesPerTexel)), origin(grid.origin),
+      extent(grid.extent), mode(m),
       samples(samplesPerTexel), mask(std::move(chartMask)) {
     grid.validate("geometry image");
     if (samplesPerTexel < 1) throw ValueError("geometry image: samples per texel must be >= 1");

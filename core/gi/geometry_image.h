@@ -27,6 +27,7 @@ inline GiMode parseFieldMode(const std::string& name) { return parseEnum(kFieldM
 
 struct GeometryImage {
     int width = 0, height = 0, channels = 0;
+    Vec2f origin{0, 0}, extent{1, 1};  ///< the grid's UV window (GridSpec)
     GiMode mode = GiMode::Deformation;
     uint32_t samples = 0;           ///< strand samples encoded (channels = 3 * samples)
     std::vector<float> data;        ///< [channels x height x width]
@@ -34,7 +35,7 @@ struct GeometryImage {
 
     GeometryImage() = default;
     GeometryImage(const GridSpec& grid, GiMode m, uint32_t samplesPerTexel, std::vector<uint8_t> chartMask);
-    GridSpec grid() const { return {width, height}; }
+    GridSpec grid() const { return {width, height, origin, extent}; }
     size_t texels() const { return size_t(width) * size_t(height); }
     float& at(int c, size_t texel) { return data[size_t(c) * texels() + texel]; }
     float at(int c, size_t texel) const { return data[size_t(c) * texels() + texel]; }

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "core/base/error.h"
 #include "core/gi/guide_select.h"
@@ -105,8 +106,7 @@ GroomSetup prepareGroom(const SceneDesc& scene, const StrandSet& groomIn, const 
 
     if (buildUpres) {
         UpresOptions uo;
-        uo.lr = GridSpec{up.lrSize, up.lrSize};
-        uo.hr = GridSpec{up.hrSize, up.hrSize};
+        std::tie(uo.lr, uo.hr) = adaptGrids(g.dense.rootUVs, up.lrSize, up.hrSize, up.grid);
         uo.fieldMode = up.field;
         g.upres = std::make_unique<Upres>(g.scalp, g.guides, g.dense, uo, progress);
     }

@@ -66,6 +66,18 @@ inline constexpr EnumName<GuideSelection> kGuideSelectionNames[] = {
     {GuideSelection::NearestToGrid, "grid", "the strand nearest each occupied LR grid cell's centre"},
 };
 
+/// How the geometry-image grids are laid over the scalp chart (`upres.grid`; core/gi/grid.h,
+/// adaptGrids).
+enum class GridLayout {
+    Auto,   ///< a window around the roots with square texels when their UV box is long and narrow
+    Square  ///< always the whole UV square, lr x lr and hr x hr texels
+};
+
+inline constexpr EnumName<GridLayout> kGridLayoutNames[] = {
+    {GridLayout::Auto, "auto", "the whole UV square, or a window around the roots when they form a long, narrow strip"},
+    {GridLayout::Square, "square", "always the whole UV square"},
+};
+
 /// Which CGAL Surface_mesh_parameterization solver maps the scalp to the plane
 /// (`upres.parameterization`; core/scalp).
 enum class ParamMethod {

@@ -65,6 +65,7 @@ struct UpresSettings {
     uint32_t denseCount = 10000;      ///< strands to grow when groomRole is Guides
     double guideRatio = 0.1;          ///< guides / dense strands when choosing guides (0, 1]
     GuideSelection guideSelection = GuideSelection::FarthestPoint;  ///< kGuideSelectionNames
+    GridLayout grid = GridLayout::Auto;  ///< kGridLayoutNames: how the grids cover the chart
     int lrSize = 16;                  ///< low-resolution grid, texels per side
     int hrSize = 32;                  ///< high-resolution grid, texels per side (2x or 4x lr)
     Method method = Method::Sr;       ///< default method of hairsr-bake / upres (kMethodNames)

@@ -146,8 +146,9 @@ SrStaticFeatures srStaticFeatures(const Upres& up, int staticChannels) {
         std::vector<int32_t> owner(T, -1);
         for (size_t g = 0; g < G.count(); ++g) {
             const Vec2f uv = G.uvs[g];
-            const int x = std::clamp(int(std::floor(uv.x * hr.width)), 0, hr.width - 1);
-            const int y = std::clamp(int(std::floor(uv.y * hr.height)), 0, hr.height - 1);
+            const Vec2f q = hr.texelCoord(uv);
+            const int x = std::clamp(int(std::floor(q.x)), 0, hr.width - 1);
+            const int y = std::clamp(int(std::floor(q.y)), 0, hr.height - 1);
             const size_t t = size_t(y) * size_t(hr.width) + size_t(x);
             if (!mask[t]) continue;
             const Vec2f c = hr.texelUV(x, y);

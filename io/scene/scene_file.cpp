@@ -446,6 +446,7 @@ SceneDesc parseScene(const std::string& text, const fs::path& fileIn) {
         up.guideRatio = ur.number("guide_ratio", up.guideRatio);
         if (!(up.guideRatio > 0 && up.guideRatio <= 1)) ur.fail("upres.guide_ratio", "must be in (0, 1]");
         up.guideSelection = ur.choice("guide_selection", kGuideSelectionNames, up.guideSelection);
+        up.grid = ur.choice("grid", kGridLayoutNames, up.grid);
         up.lrSize = ur.integer("lr_size", up.lrSize);
         up.hrSize = ur.integer("hr_size", up.hrSize);
         if (up.lrSize < 2 || up.lrSize > 1024) ur.fail("upres.lr_size", "must be between 2 and 1024 texels");
@@ -556,6 +557,7 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
                   {"dense_count", up.denseCount},
                   {"guide_ratio", up.guideRatio},
                   {"guide_selection", enumName(kGuideSelectionNames, up.guideSelection)},
+                  {"grid", enumName(kGridLayoutNames, up.grid)},
                   {"lr_size", up.lrSize},
                   {"hr_size", up.hrSize},
                   {"method", enumName(kMethodNames, up.method)},

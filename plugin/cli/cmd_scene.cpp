@@ -62,6 +62,13 @@ int runSceneCheck(const std::string& file, bool load, const GlobalOptions& g) {
                     gs->scalpSource.c_str());
         std::printf("  roots: %zu of %zu bound to the scalp, the farthest %.3g mm from it (strand %zu)\n",
                     r.rootsBound, r.roots, r.farthestRoot * mm, r.farthestStrand);
+        if (gs->upres) {
+            // The geometry images' grids (upres.grid: square, or a window when the roots are a strip).
+            const GridSpec &lr = gs->upres->options().lr, &hr = gs->upres->options().hr;
+            std::printf("  grids: LR %d x %d, HR %d x %d, over UV [%.3g, %.3g] x [%.3g, %.3g]%s\n", lr.width,
+                        lr.height, hr.width, hr.height, lr.origin.x, lr.origin.x + lr.extent.x, lr.origin.y,
+                        lr.origin.y + lr.extent.y, lr.wholeSquare() ? " (the whole chart)" : " (adapted to the roots)");
+        }
     }
     return 0;
 }

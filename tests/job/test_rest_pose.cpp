@@ -180,12 +180,9 @@ TEST(RestPose, EveryMethodInEveryUnitAndUpAxis) {
     for (const auto& [unit, up] : kVariants) expectEveryMethodAtRest(unit, up, methods, &reference, nullptr);
 }
 
-// sr with the shipped model, the same checks. Disabled: the image network (models/default.hsrm)
-// answers a rest frame with a field of its own (6.8 mm in metres), and its static features are
-// in scene units, not metres as core/sr/sr_features.h says (5.6-5.9 mm more in cm and mm).
-// Enable it with the per-strand model of issue 13 item 2 and features in metres
-// (--gtest_also_run_disabled_tests runs it now).
-TEST(RestPose, DISABLED_SrInEveryUnitAndUpAxis) {
+// sr with the shipped model (the per-strand decoder: with no guide motion every dense strand
+// keeps its rest shape exactly, core/sr/sr_strand_features.h), the same checks.
+TEST(RestPose, SrInEveryUnitAndUpAxis) {
     std::map<Method, RestBake> reference;
     expectEveryMethodAtRest(1.0, UpAxis::PosY, {Method::Sr}, nullptr, &reference);
     for (const auto& [unit, up] : kVariants) expectEveryMethodAtRest(unit, up, {Method::Sr}, &reference, nullptr);

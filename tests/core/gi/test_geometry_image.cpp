@@ -284,3 +284,72 @@ TEST(Preview, MapsChannelsToColourWithTheDocumentedScale) {
     EXPECT_THROW(geometryImagePreview(img, {5, 0, 1}), ValueError);
     EXPECT_THROW(geometryImagePreview(img, {-1, 0, 0}), ValueError);
 }
+
+// A long, narrow strip of roots gets a window around them with square texels and about lr^2
+// of them; a round patch, or GridLayout::Square, keeps the whole square (the grids of a head).
+TEST(Grid, AdaptedGridsKeepSquareTexelsOverAStripOfRoots) {
+    std::mt19937_64 rng(11);
+    std::uniform_real_distribution<float> U(0, 1);
+    std::vector<Vec2f> strip, round;
+    for (int i = 0; i < 3000; ++i) {
+        strip.push_back({0.05f + 0.9f * U(rng), 0.45f + 0.15f * U(rng)});  // 0.9 x 0.15: aspect 6
+        round.push_back({0.1f + 0.8f * U(rng), 0.15f + 0.7f * U(rng)});   // aspect 1.14
+    }
+    const auto [lr, hr] = adaptGrids(strip, 16, 32, GridLayout::Auto);
+    EXPECT_FALSE(lr.wholeSquare());
+    EXPECT_GT(lr.width, 3 * lr.height);
+    EXPECT_NEAR(double(lr.texels()), 256.0, 40.0);
+    EXPECT_NEAR(lr.extent.x / lr.width, lr.extent.y / lr.height, 0.02 * lr.extent.y / lr.height);  // square texels
+    EXPECT_EQ(hr.width, 2 * lr.width);
+    EXPECT_EQ(hr.height, 2 * lr.height);
+    EXPECT_EQ(hr.origin.x, lr.origin.x);
+    EXPECT_EQ(hr.extent.y, lr.extent.y);
+    for (const Vec2f& uv : strip) {  // every root inside the window, at least half a texel in
+        const Vec2f c = lr.texelCoord(uv);
+        ASSERT_GE(c.x, 0.5f);
+        ASSERT_LE(c.x, lr.width - 0.5f);
+        ASSERT_GE(c.y, 0.5f);
+        ASSERT_LE(c.y, lr.height - 0.5f);
+    }
+    EXPECT_NO_THROW(lr.validate("t"));
+    // Texel centres and coordinates agree on a window; a sampler at a centre reads that texel.
+    const Vec2f c = lr.texelCoord(lr.texelUV(3, 2));
+    EXPECT_NEAR(c.x, 3.5f, 1e-4f);
+    EXPECT_NEAR(c.y, 2.5f, 1e-4f);
+    TexelSampler sampler(lr, std::vector<uint8_t>(lr.texels(), 1));
+    const Stencil s = sampler.stencil(lr.texelUV(3, 2));
+    float own = 0;  // that texel's weight (float rounding of the window may add a neighbour's ~1e-7)
+    for (int k = 0; k < s.count; ++k)
+        if (s.index[k] == 2 * lr.width + 3) own = s.weight[k];
+    EXPECT_GT(own, 0.9999f);
+
+    const auto [rl, rh] = adaptGrids(round, 16, 32, GridLayout::Auto);
+    EXPECT_TRUE(rl.wholeSquare());
+    EXPECT_EQ(rl, GridSpec(16, 16));
+    EXPECT_EQ(rh, GridSpec(32, 32));
+    const auto [sl, sh] = adaptGrids(strip, 16, 64, GridLayout::Square);
+    EXPECT_EQ(sl, GridSpec(16, 16));
+    EXPECT_EQ(sh, GridSpec(64, 64));
+    EXPECT_THROW(GridSpec(4, 4, {0.5f, 0}, {0.6f, 1}).validate("t"), ValueError);  // past the square
+    EXPECT_THROW(GridSpec(4, 4, {0, 0}, {0, 1}).validate("t"), ValueError);
+}
+
+// Bilinear upsampling reproduces a linear field on a window too (LR and HR share the window).
+TEST(Grid, UpsamplingOnAWindowReproducesLinearFields) {
+    const GridSpec lr(12, 4, {0.1f, 0.4f}, {0.75f, 0.25f}), hr(24, 8, {0.1f, 0.4f}, {0.75f, 0.25f});
+    GeometryImage img(lr, GiMode::Deformation, 1, std::vector<uint8_t>(lr.texels(), 1));
+    for (size_t t = 0; t < lr.texels(); ++t) {
+        const Vec2f uv = lr.texelUV(t);
+        img.at(0, t) = 2 * uv.x - uv.y;
+        img.at(1, t) = uv.y;
+        img.at(2, t) = 1;
+    }
+    const GeometryImage up = upsampleBilinear(img, hr, std::vector<uint8_t>(hr.texels(), 1));
+    for (int y = 1; y < hr.height - 1; ++y)
+        for (int x = 1; x < hr.width - 1; ++x) {
+            const size_t t = size_t(y) * hr.width + x;
+            const Vec2f uv = hr.texelUV(x, y);
+            ASSERT_NEAR(up.at(0, t), 2 * uv.x - uv.y, 1e-5f);
+            ASSERT_NEAR(up.at(1, t), uv.y, 1e-5f);
+        }
+}

@@ -85,11 +85,11 @@ Errors evaluateShape(const Shape& s) {
 
 }  // namespace
 
-// Disabled: not met. On this strip (roots' UV aspect 5.3: the chart keeps the scalp's aspect, so
-// the strip covers a band of about 16 x 3 LR texels) field is 18.391 mm against interp-ftl's
-// 17.635 (1.043x) since main's post-process and mesh voxel-size changes (1.00x before them).
-// The fix is a grid that adapts to the chart (issue 13); enable it with that.
-TEST(ChartShapes, DISABLED_TheGeometryImageKeepsUpWithInterpolationOnAStripScalp) {
+// A strip (roots' UV aspect about 5: on the whole UV square the roots would cover a band of
+// about 16 x 3 LR texels, and field fell behind interp-ftl, 1.043x). upres.grid "auto" adapts the
+// grids to the roots' window with square texels (core/gi/grid.h, adaptGrids), which brings field
+// back under interp-ftl (0.989x when written).
+TEST(ChartShapes, TheGeometryImageKeepsUpWithInterpolationOnAStripScalp) {
     const Errors e = evaluateShape({"strip", 1.2, 0.02});
     EXPECT_GT(e.aspect, 4);  // a strip, long and narrow, in UV too
     ASSERT_GT(e.interpFtl, 1e-4);
