@@ -3,7 +3,7 @@
 # Fuzzes one reader with libFuzzer for a number of minutes (docs/testing.md):
 #   scripts/fuzz.sh TARGET MINUTES [extra libFuzzer options]
 #   scripts/fuzz.sh all MINUTES        every target in turn, MINUTES each
-# TARGET: cyhair usc_data tressfx obj_polylines curve_cache mesh scene.
+# TARGET: cyhair usc_data tressfx obj_polylines curve_cache ogawa mesh scene.
 # Extra options go to libFuzzer, e.g. `-fork=1 -ignore_crashes=1` to go on after a finding.
 # Builds build-fuzz/ with clang (-DHAIRSR_FUZZ=ON, ASan + UBSan + libFuzzer coverage) the first
 # time; only the fuzz targets and the libraries they need are built. New interesting inputs go
@@ -13,7 +13,7 @@
 # seconds, crashes.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-targets=(cyhair usc_data tressfx obj_polylines curve_cache mesh scene)
+targets=(cyhair usc_data tressfx obj_polylines curve_cache ogawa mesh scene)
 if [ $# -lt 2 ]; then
   echo "usage: scripts/fuzz.sh TARGET|all MINUTES [libFuzzer options]" >&2
   echo "targets: ${targets[*]}" >&2
