@@ -23,7 +23,7 @@
 #include "core/base/atomic_file.h"
 #include "core/base/error.h"
 #include "core/pipeline/colliders.h"
-#include "core/render/plot.h"
+#include "core/render/plot_script.h"
 #include "io/alembic/curve_cache.h"
 #include "io/scene/scene_data.h"
 #include "io/scene/scene_file.h"
@@ -639,48 +639,47 @@ std::string benchMarkdown(const BenchReport& rep) {
     return md.str();
 }
 
-void writeBenchPlot(const BenchReport& rep, const fs::path& png) {
-    std::vector<PlotSeries> series;
-    for (uint32_t n : rep.options.sizes) {
-        PlotSeries s;
-        s.name = std::to_string(n) + " strands";
-        s.lines = false;
-        s.markers = true;
-        for (auto& r : rep.results) {
-            if (r.strands != n || r.variant == "gt") continue;
-            s.x.push_back(r.msPerFrame);
-            s.y.push_back(100 * r.m.posErrMeanRel);
-            std::string label = methodName(r.method);
-            if (r.method == Method::Sim) label = "sim " + r.variant;
-            else if (r.variant.find(",substeps=") != std::string::npos)
-                label += " " + r.variant.substr(r.variant.find(",substeps=") + 1) + " guides";
-            else if (r.method == Method::Sr) label = "sr " + r.variant;
-            s.labels.push_back(label);
-        }
-        if (!s.x.empty()) series.push_back(std::move(s));
+namespace {
+
+// A CSV cell: quoted when it holds a comma, a quote or a line break (RFC 4180).
+std::string csvCell(const std::string& s) {
+    if (s.find_first_of(",\"\r\n") == std::string::npos) return s;
+    std::string q = "\"";
+    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    return q + "\"";
+}
+
+}  // namespace
+
+std::string benchCsv(const BenchReport& rep) {
+    std::ostringstream csv;
+    csv << kBenchCsvHeader << "\n";
+    for (auto& r : rep.results) {
+        csv << csvCell(r.scene) << "," << r.strands << "," << methodName(r.method) << "," << csvCell(r.variant) << ","
+            << fmt("%.6g", 1000 * r.m.posErrMean) << "," << fmt("%.6g", 100 * r.m.posErrMeanRel) << ","
+            << fmt("%.6g", 1000 * r.m.posErrP95) << "," << fmt("%.6g", r.m.lenErrMean) << ","
+            << fmt("%.6g", r.m.lenErrMax) << "," << fmt("%.6g", 100 * r.m.penetration) << ","
+            << fmt("%.6g", r.jitterRatio) << "," << fmt("%.6g", r.msPerFrame) << "," << fmt("%.6g", r.peakRssMb)
+            << "," << r.bytesWritten << "\n";
     }
-    for (uint32_t n : rep.options.sizes) {
-        // The ground truth's cost as a vertical line: error 0 cannot sit on a log axis.
-        for (auto& r : rep.results)
-            if (r.strands == n && r.variant == "gt") {
-                PlotSeries g;
-                g.name = "gt " + std::to_string(n);
-                g.x = {r.msPerFrame, r.msPerFrame};
-                g.y = {1e-3, 100};
-                g.lineWidth = 1;
-                series.push_back(g);
-                break;
-            }
+    return csv.str();
+}
+
+BenchPlot writeBenchPlot(const BenchReport& rep, const fs::path& png) {
+    BenchPlot out;
+    out.csv = fs::path(png).replace_extension(".csv");
+    if (out.csv == png) throw ValueError("bench: --plot " + png.string() + ": give a .png name (its CSV goes beside it)");
+    {
+        AtomicFile f(out.csv);
+        std::ofstream o(f.tempPath(), std::ios::binary);
+        const std::string text = benchCsv(rep);
+        o << text;
+        o.close();
+        if (!o) throw IoError(out.csv.string() + ": write failed");
+        f.commit();
     }
-    PlotOptions po;
-    po.width = 1000;
-    po.height = 650;
-    po.title = "hairsr bench: speed / accuracy";
-    po.xLabel = "ms per frame, end to end (log)";
-    po.yLabel = "mean position error, % of strand length (log)";
-    po.logX = true;
-    po.logY = true;
-    writePng(png, renderPlot(series, po));
+    out.run = runPlotScript("plot_bench.py", {out.csv.string(), "-o", png.string()});
+    return out;
 }
 
 }  // namespace hairsr

@@ -17,6 +17,7 @@
 
 #include "bench/suite/bench_metrics.h"
 #include "core/base/progress.h"
+#include "core/render/plot_script.h"
 #include "core/scene/enums.h"
 
 namespace hairsr {
@@ -115,8 +116,25 @@ BenchReport runBench(const BenchOptions& options, Progress& progress);
 std::string benchJson(const BenchReport& report);
 /// The Markdown tables (one per scene), the ground-truth settings and the targets.
 std::string benchMarkdown(const BenchReport& report);
-/// Speed/accuracy plot: ms per frame (log) against mean relative position error (log), one
-/// series per size. Written atomically.
-void writeBenchPlot(const BenchReport& report, const std::filesystem::path& png);
+/// Header of benchCsv: the columns scripts/plot_bench.py documents.
+inline constexpr const char* kBenchCsvHeader =
+    "scene,strands,method,variant,pos_err_mean_mm,pos_err_mean_pct,pos_err_p95_mm,len_err_mean,len_err_max,"
+    "penetration_pct,jitter_ratio,ms_per_frame,peak_rss_mb,bytes_written";
+/// The records as CSV, one row per result in report order: lengths in mm, errors and
+/// penetration in % (of strand length, of samples), length errors relative, time in ms per
+/// frame, memory in MB, the cache size in bytes (the Markdown table's columns, unrounded).
+std::string benchCsv(const BenchReport& report);
+
+/// What writeBenchPlot wrote.
+struct BenchPlot {
+    std::filesystem::path csv;  ///< the records (benchCsv), always written
+    PlotScriptRun run;          ///< the picture: drawn, or the command that would draw it
+};
+/// Speed/accuracy plot: writes benchCsv to `png` with the extension .csv (atomically), then
+/// runs scripts/plot_bench.py on it when a Python with matplotlib is found
+/// (core/render/plot_script.h): one panel per size, ms per frame (log) against mean position
+/// error in % of strand length, one colour per method, the Pareto front drawn. Throws
+/// ValueError when `png` ends in .csv, IoError when a file cannot be written or the script fails.
+BenchPlot writeBenchPlot(const BenchReport& report, const std::filesystem::path& png);
 
 }  // namespace hairsr

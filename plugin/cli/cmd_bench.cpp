@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // `hairsr bench`: every method against the full simulation on held-out scenes (bench_run.h).
 // The Markdown table goes to stdout (and --markdown FILE), the records to --json FILE, the
-// speed/accuracy plot to --plot FILE.png; progress to stderr.
+// speed/accuracy plot to --plot FILE.png (its CSV beside it, FILE.csv; the picture drawn by
+// scripts/plot_bench.py when matplotlib is installed); progress to stderr.
 #include <cstdio>
 #include <memory>
 #include <sstream>
@@ -112,7 +113,14 @@ int runBenchCommand(BenchArgs& a, const GlobalOptions& g) {
     std::fflush(stdout);
     if (!a.json.empty()) writeText(a.json, benchJson(rep));
     if (!a.markdown.empty()) writeText(a.markdown, md);
-    if (!a.plot.empty()) writeBenchPlot(rep, a.plot);
+    if (!a.plot.empty()) {
+        const BenchPlot plot = writeBenchPlot(rep, a.plot);
+        if (plot.run.drawn)
+            progress.info("bench: wrote " + a.plot + " and its records " + plot.csv.string());
+        else
+            progress.warn("bench: wrote " + plot.csv.string() + " but not " + a.plot + ": " + plot.run.reason +
+                          "; then draw it with: " + plot.run.command);
+    }
     progress.info("bench: " + std::to_string(rep.results.size()) + " records, " + std::to_string(rep.skipped.size()) +
                   " skipped, in " + std::to_string(int(rep.totalS)) + " s");
     progress.finish(true, a.json);
@@ -138,7 +146,7 @@ void registerBench(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--substeps", a->substeps, "ground-truth substep candidates, increasing (default 2,4,8,16,32)");
     cmd->add_option("--json", a->json, "write the records as JSON");
     cmd->add_option("--markdown", a->markdown, "write the Markdown table to a file too");
-    cmd->add_option("--plot", a->plot, "write the speed/accuracy plot (PNG)");
+    cmd->add_option("--plot", a->plot, "write the speed/accuracy plot (PNG; its records as CSV beside it)");
     cmd->add_option("--work", a->work, "work folder for scenes and caches (default: a temporary folder, removed)");
     cmd->add_flag("--keep", a->opt.keep, "keep the work folder, scenes, caches and logs");
     cmd->add_option("--bake", a->bake, "the hairsr-bake executable (default: beside this one)");

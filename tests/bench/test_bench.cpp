@@ -282,8 +282,32 @@ TEST(BenchRun, TinyBenchEndToEnd) {
     // Method caches are removed after evaluation (no --keep); the scene stays in --work.
     EXPECT_TRUE(fs::exists(d / "work/scene0/n200/scene.json"));
     EXPECT_FALSE(fs::exists(d / "work/scene0/n200/interp.abc"));
-    writeBenchPlot(rep, d / "plot.png");
-    EXPECT_GT(fs::file_size(d / "plot.png"), 1000u);
+    // The plot: its CSV beside it, one row per result with the documented header; the picture
+    // when Debian's matplotlib is there (scripts/setup.sh installs it), else the command.
+    const BenchPlot plot = writeBenchPlot(rep, d / "plot.png");
+    EXPECT_EQ(plot.csv, d / "plot.csv");
+    {
+        std::ifstream in(plot.csv);
+        std::string line;
+        ASSERT_TRUE(std::getline(in, line));
+        EXPECT_EQ(line, kBenchCsvHeader);
+        size_t rows = 0;
+        bool quotedVariant = false;
+        while (std::getline(in, line)) {
+            ++rows;
+            quotedVariant |= line.find(",\"guides=24,substeps=4\",") != std::string::npos;
+        }
+        EXPECT_EQ(rows, j["results"].size());
+        EXPECT_TRUE(quotedVariant);  // a variant with a comma is one quoted cell
+    }
+    if (std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0) {
+        EXPECT_TRUE(plot.run.drawn) << plot.run.reason;
+        EXPECT_GT(fs::file_size(d / "plot.png"), 1000u);
+    } else {
+        EXPECT_FALSE(plot.run.drawn);
+        EXPECT_NE(plot.run.command.find("plot_bench.py"), std::string::npos);
+    }
+    EXPECT_THROW(writeBenchPlot(rep, d / "plot.csv"), ValueError);
     fs::remove_all(d);
 }
 
