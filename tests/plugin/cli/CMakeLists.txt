@@ -15,3 +15,8 @@ target_compile_definitions(test_cli_cache PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINA
 hairsr_test(test_export_npy SOURCES test_export_npy.cpp LIBS hairsr_io_alembic LABELS cli)
 add_dependencies(test_export_npy hairsr)
 target_compile_definitions(test_export_npy PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
+# `hairsr-bake --preview` on grooms in other units and up axes: the picture decoded and checked.
+hairsr_test(test_cli_preview SOURCES test_cli_preview.cpp
+  LIBS hairsr_learn hairsr_io_scene hairsr_io_mesh hairsr_io_curves hairsr_io_image LABELS cli)
+add_dependencies(test_cli_preview hairsr-bake)
+target_compile_definitions(test_cli_preview PRIVATE HAIRSR_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
