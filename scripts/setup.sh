@@ -14,7 +14,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev
   libtorch-dev libtbb-dev
   libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libpng-dev
-  python3-matplotlib  # the plots: scripts/plot_bench.py, scripts/plot_scaling.py (hairsr bench --plot)
+  python3-matplotlib  # the plots: scripts/plot_bench.py, plot_loss.py, plot_scaling.py (bench and train --plot)
 )
 
 missing=()

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // A tiny built-in 5x7 bitmap font (plus 2 descender rows) (printable ASCII 32..126, designed for hairsr) so that
-// previews and plots can carry captions, tick labels and legends without any font library.
+// previews carry captions without any font library.
 #pragma once
 
 #include <string>

@@ -1,7 +1,6 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// Canvas: 2-D drawing primitives on an Image8 (filled rectangles, antialiased lines, discs),
-// all clipped to a rectangle. Line antialiasing follows Xiaolin Wu, "An efficient antialiasing
-// technique" (SIGGRAPH 1991) for hairlines and pixel coverage by distance for wide lines.
+// Canvas: drawing on an Image8 (pixel blending, filled rectangles), clipped to a rectangle;
+// the strand preview's antialiased hairlines are its own (strand_preview.cpp).
 #pragma once
 
 #include <cstdint>
@@ -63,21 +62,6 @@ public:
     void fill(Rgb c);
     /// Fills [x0, x1) x [y0, y1).
     void fillRect(int x0, int y0, int x1, int y1, Rgb c, float alpha = 1.f);
-    /// One-pixel outline of [x0, x1) x [y0, y1).
-    void strokeRect(int x0, int y0, int x1, int y1, Rgb c, float alpha = 1.f);
-    /// Antialiased line between two points in pixel coordinates (continuous, pixel (i, j)
-    /// centred at (i + 0.5, j + 0.5)). width <= 1.5 draws a Wu hairline, wider lines use
-    /// distance coverage. Non-finite end points draw nothing.
-    void line(double x0, double y0, double x1, double y1, Rgb c, float alpha = 1.f,
-              double width = 1.0);
-    /// Antialiased filled disc, centre and radius in pixels.
-    void disc(double cx, double cy, double radius, Rgb c, float alpha = 1.f);
-    /// Antialiased filled diamond (|dx| + |dy| <= radius).
-    void diamond(double cx, double cy, double radius, Rgb c, float alpha = 1.f);
-
-    /// Clips the segment to the clip rectangle grown by `pad` pixels (Liang-Barsky). Returns
-    /// false when nothing is left; the end points are updated in place.
-    bool clipSegment(double& x0, double& y0, double& x1, double& y1, double pad) const;
 
 private:
     Image8& mImage;

@@ -18,12 +18,11 @@
 #include "core/learn/evaluate.h"
 #include "core/learn/sr_target.h"
 #include "core/sr/sr_stage.h"
-#include "core/render/plot.h"
+#include "core/render/plot_script.h"
 #include "core/learn/sr_strand_train.h"
 #include "core/learn/sr_train.h"
 #include "plugin/cli/run_context.h"
 #include "job/bake_options.h"
-#include "io/image/png.h"
 
 namespace hairsr::cli {
 
@@ -92,20 +91,6 @@ struct LossLog {
     std::vector<double> valStep, valRms;
 };
 
-LossLog lossLogOf(const TrainReport& r, const std::string& name) {
-    LossLog l;
-    l.name = name;
-    for (size_t i = 0; i < r.trainLoss.size(); ++i) {
-        l.step.push_back(double(i + 1));
-        l.train.push_back(r.trainLoss[i]);
-    }
-    for (size_t i = 0; i < r.valSteps.size() && i < r.valRms.size(); ++i) {
-        l.valStep.push_back(r.valSteps[i]);
-        l.valRms.push_back(r.valRms[i]);
-    }
-    return l;
-}
-
 /// Reads a loss log written by writeLossCsv (`step,train_loss,learning_rate,val_rms`).
 LossLog readLossCsv(const fs::path& file) {
     std::ifstream in(file);
@@ -156,85 +141,23 @@ LossLog readLossCsv(const fs::path& file) {
     return l;
 }
 
-/// Centred moving average over `window` steps (shorter at the ends).
-std::vector<double> movingAverage(const std::vector<double>& y, int window) {
-    std::vector<double> out(y.size());
-    const int half = window / 2;
-    for (int i = 0; i < int(y.size()); ++i) {
-        double sum = 0;
-        int n = 0;
-        for (int j = std::max(0, i - half); j <= std::min(int(y.size()) - 1, i + half); ++j) {
-            if (std::isfinite(y[j])) {
-                sum += y[j];
-                ++n;
-            }
-        }
-        out[i] = n > 0 ? sum / n : std::nan("");
-    }
-    return out;
-}
-
-/// Two panels stacked: train loss (normalised, log) and validation RMS in mm (mrad for a rotation
-/// field; log) against
-/// step, one colour per run; the bilinear baseline of this run's validation set as a grey line.
-void writeLossPlot(const fs::path& file, const std::vector<LossLog>& runs, double baselineRms, Progress* progress) {
-    std::vector<PlotSeries> trainSeries, valSeries;
-    double maxStep = 1;
-    for (size_t k = 0; k < runs.size(); ++k) {
-        const LossLog& l = runs[k];
-        if (!l.step.empty()) maxStep = std::max(maxStep, l.step.back());
-        const Rgb colour = plotPaletteColour(k);
-        const int window = std::max(1, int(l.step.size() / 40) | 1);
-        PlotSeries raw;
-        raw.x = l.step;
-        raw.y = l.train;
-        raw.colour = Rgb{uint8_t(255 - (255 - colour.r) / 4), uint8_t(255 - (255 - colour.g) / 4),
-                         uint8_t(255 - (255 - colour.b) / 4)};
-        raw.lineWidth = 1.0;
-        trainSeries.push_back(raw);
-        PlotSeries avg;
-        avg.name = l.name + " (" + std::to_string(window) + "-step mean)";
-        avg.x = l.step;
-        avg.y = movingAverage(l.train, window);
-        avg.colour = colour;
-        trainSeries.push_back(avg);
-        if (!l.valRms.empty()) {
-            PlotSeries v;
-            v.name = l.name;
-            v.x = l.valStep;
-            for (double m : l.valRms) v.y.push_back(m * 1e3);
-            v.colour = colour;
-            v.markers = true;
-            valSeries.push_back(v);
-        }
-    }
-    PlotOptions top;
-    top.width = 900;
-    top.height = 420;
-    top.logY = true;
-    top.title = "training loss";
-    top.xLabel = "step";
-    top.yLabel = "loss (normalised units)";
-    top.xMin = 0;
-    top.xMax = maxStep;
-    Image8 a = renderPlot(trainSeries, top, nullptr, progress);
+/// Draws the loss logs `logs` (this run's and the --plot-also ones, each already read by
+/// readLossCsv, so well formed) into `file` with scripts/plot_loss.py: train loss and validation
+/// RMS in mm against step, one colour per log; the bilinear baseline (`baselineRms`, metres) as a
+/// grey line. Without a Python that imports matplotlib it says how to draw it instead (false).
+bool writeLossPlot(const fs::path& file, const std::vector<fs::path>& logs, double baselineRms, Progress* progress) {
+    std::vector<std::string> args;
+    for (const fs::path& l : logs) args.push_back(l.string());
+    args.insert(args.end(), {"-o", file.string()});
     if (baselineRms > 0) {
-        PlotSeries b;
-        b.name = "bilinear baseline";
-        b.x = {0, maxStep};
-        b.y = {baselineRms * 1e3, baselineRms * 1e3};
-        b.colour = Rgb{110, 110, 110};
-        b.lineWidth = 1.5;
-        valSeries.push_back(b);
+        char mm[32];
+        std::snprintf(mm, sizeof mm, "%.6g", baselineRms * 1e3);
+        args.insert(args.end(), {"--baseline-mm", mm});
     }
-    PlotOptions bottom = top;
-    bottom.title = "validation RMS";
-    bottom.yLabel = "RMS (mm)";
-    Image8 c = renderPlot(valSeries, bottom, nullptr, progress);
-    Image8 out(a.width, a.height + c.height, 3);
-    std::copy(a.pixels.begin(), a.pixels.end(), out.pixels.begin());
-    std::copy(c.pixels.begin(), c.pixels.end(), out.pixels.begin() + std::ptrdiff_t(a.pixels.size()));
-    writePng(file, out);
+    const PlotScriptRun run = runPlotScript("plot_loss.py", args);
+    if (!run.drawn && progress)
+        progress->warn("train: " + file.string() + " not drawn: " + run.reason + "; then draw it with: " + run.command);
+    return run.drawn;
 }
 
 /// `metresPerUnit`: the unit of the validation figures of an image model (its data are in
@@ -249,10 +172,13 @@ int finishTraining(const TrainArgs& a, CliProgress& progress, const TrainReport&
     inMetres.keptValRms *= toMetres;
     writeLossCsv(csv, inMetres);
     if (!a.plot.empty()) {
-        std::vector<LossLog> runs;
-        for (const std::string& f : a.plotAlso) runs.push_back(readLossCsv(f));
-        runs.push_back(lossLogOf(inMetres, fs::path(a.output).stem().string()));
-        writeLossPlot(a.plot, runs, a.plotBaselineMm > 0 ? a.plotBaselineMm * 1e-3 : inMetres.baselineValRms, &progress);
+        std::vector<fs::path> logs;
+        for (const std::string& f : a.plotAlso) {
+            readLossCsv(f);  // a clean error for a log that is not one
+            logs.push_back(f);
+        }
+        logs.push_back(csv);
+        writeLossPlot(a.plot, logs, a.plotBaselineMm > 0 ? a.plotBaselineMm * 1e-3 : inMetres.baselineValRms, &progress);
     }
     std::string line = "wrote " + a.output + " (" + r.config.name +
                        (r.config.lengthUnits() ? ", in length units" : "") + ", " + std::to_string(r.steps) + " steps in " +
@@ -541,9 +467,13 @@ int runTrainScene(const TrainArgs& a, const GlobalOptions& g) {
 int runPlotOnly(const TrainArgs& a, const GlobalOptions& g) {
     CliProgress progress(parseProgressMode(g.progress), g.quiet);
     std::vector<LossLog> runs;
-    for (const std::string& f : a.plotAlso) runs.push_back(readLossCsv(f));
-    writeLossPlot(a.plot, runs, a.plotBaselineMm * 1e-3, &progress);
-    progress.info("wrote " + a.plot + " (" + std::to_string(runs.size()) + " loss logs)");
+    std::vector<fs::path> logs;
+    for (const std::string& f : a.plotAlso) {
+        runs.push_back(readLossCsv(f));
+        logs.push_back(f);
+    }
+    if (writeLossPlot(a.plot, logs, a.plotBaselineMm * 1e-3, &progress))
+        progress.info("wrote " + a.plot + " (" + std::to_string(runs.size()) + " loss logs)");
     progress.finish(true, a.plot);
     return 0;
 }

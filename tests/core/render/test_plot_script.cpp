@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
-// The matplotlib scripts (scripts/plot_bench.py, scripts/plot_scaling.py) on small CSVs in a
+// The matplotlib scripts (scripts/plot_bench.py, plot_scaling.py, plot_loss.py) on small CSVs in a
 // temporary folder: a PNG of the expected pixel size, and a bad CSV refused with one clear line
 // and a non-zero exit (no picture left behind); and the runner of core/render/plot_script.h.
 // Needs Debian's python3-matplotlib (scripts/setup.sh installs it).
@@ -209,6 +209,36 @@ TEST(PlotScalingScript, BadCsvIsRefusedWithOneLineAndNoPicture) {
     std::string err;
     EXPECT_NE(run(script("plot_scaling.py") + " " + (d / "x.csv").string() + " -o " + png + " --size 3x3", &err), 0);
     EXPECT_NE(err.find("--size"), std::string::npos) << err;
+    fs::remove_all(d);
+}
+
+TEST(PlotLossScript, TwoLogsAndABaselineGiveThePngAndBadLogsAreRefused) {
+    NEED_MATPLOTLIB();
+    const fs::path d = tempDir("loss");
+    std::string log = "step,train_loss,learning_rate,val_rms,kept\n0,,,0.02,\n";
+    for (int i = 1; i <= 60; ++i)
+        log += std::to_string(i) + "," + std::to_string(0.02 / i) + ",1e-4," + (i % 20 == 0 ? "0.015" : "") + ",\n";
+    writeFile(d / "small.hsrm.loss.csv", log);
+    writeFile(d / "old.loss.csv", "step,train_loss,learning_rate,val_rms\n1,0.5,1e-4,0.03\n2,0.4,1e-4,\n3,0.3,1e-4,0.02\n");
+    std::string err;
+    ASSERT_EQ(run(script("plot_loss.py") + " " + (d / "small.hsrm.loss.csv").string() + " " + (d / "old.loss.csv").string() +
+                      " -o " + (d / "l.png").string() + " --baseline-mm 19.3",
+                  &err),
+              0)
+        << err;
+    PngSize s = pngSize(d / "l.png");
+    ASSERT_TRUE(s.ok);
+    EXPECT_EQ(s.width, 900u);
+    EXPECT_EQ(s.height, 840u);
+    const std::string png = (d / "x.png").string();
+    writeFile(d / "bad.csv", "step,train_loss,learning_rate,val_rms\n1,,1e-4,0.03\n");
+    EXPECT_EQ(run(script("plot_loss.py") + " " + (d / "bad.csv").string() + " -o " + png, &err), 1);
+    EXPECT_NE(err.find("no training steps"), std::string::npos) << err;
+    writeFile(d / "bad.csv", "step,loss\n1,2\n");
+    EXPECT_EQ(run(script("plot_loss.py") + " " + (d / "bad.csv").string() + " -o " + png, &err), 1);
+    EXPECT_NE(err.find("missing column(s) train_loss, val_rms"), std::string::npos) << err;
+    EXPECT_EQ(err.find("Traceback"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(png));
     fs::remove_all(d);
 }
 
