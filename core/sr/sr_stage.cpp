@@ -8,6 +8,7 @@
 #include "core/base/error.h"
 #include "core/gi/guide_field.h"
 #include "core/sr/sr_strand_features.h"
+#include "core/sr/sr_strand_weights.h"
 
 namespace hairsr {
 
@@ -62,6 +63,7 @@ namespace {
 SuperResolve makeStrandStage(std::shared_ptr<SrModel> model, const Upres& up, const SrStageOptions& o) {
     struct State {
         std::shared_ptr<SrModel> model;
+        std::unique_ptr<SrStrandWeightNet> net;  ///< the model's weight network in plain float32
         SrStrandFeatureOptions featureOptions;
         const Upres* up = nullptr;
         SrStrandFeatures features;
@@ -69,12 +71,13 @@ SuperResolve makeStrandStage(std::shared_ptr<SrModel> model, const Upres& up, co
         std::mutex mutex;
         void build(const Upres& u) {
             features = srStrandFeatures(u.guides(), u.dense(), featureOptions);
-            weights = model->strandWeights(features);
+            weights = net->weights(features);
             up = &u;
         }
     };
     auto st = std::make_shared<State>();
     st->model = std::move(model);
+    st->net = std::make_unique<SrStrandWeightNet>(*st->model);
     st->featureOptions.neighbours = st->model->config().neighbours;
     st->featureOptions.metresPerUnit = o.metresPerUnit;
     // Gravity off: "down" is the head's -y, the convention of the procedural family.

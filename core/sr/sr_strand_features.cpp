@@ -164,6 +164,59 @@ std::vector<Vec3f> headSpaceOffsets(const BoundStrands& G, const std::vector<Vec
     return out;
 }
 
+namespace {
+
+/// One strand's mix: acc [3P] (zeroed by the caller) += a_k o_k + b_k (o_k - oPrev_k) over its K
+/// guides, in guide order, then rest + acc carried by `head`. The sum runs over the strand's
+/// 3P contiguous coordinates (vectorised), each coordinate in the same order and with the same
+/// operations as the per-sample form, so every result is the same bits.
+inline __attribute__((always_inline)) void mixBody(const Vec3f* rest, const int32_t* nb, const float* w, size_t K,
+                                                    uint32_t P, const float* cur, const float* prev,
+                                                    const RigidTransform& head, double* __restrict acc,
+                                                    Vec3f* out) {
+    const size_t n = 3 * size_t(P);
+    for (size_t k = 0; k < K; ++k) {
+        const float* c = cur + size_t(nb[k]) * n;
+        const float* q = prev + size_t(nb[k]) * n;
+        const double a = double(w[2 * k]), b = double(w[2 * k + 1]);
+        for (size_t i = 0; i < n; ++i) {
+            const double x = double(c[i]);
+            acc[i] += x * a + (x - double(q[i])) * b;
+        }
+    }
+    for (uint32_t j = 0; j < P; ++j)
+        out[j] = Vec3f(head.apply(Vec3d(rest[j]) + Vec3d(acc[3 * j], acc[3 * j + 1], acc[3 * j + 2])));
+}
+
+using MixKernel = void (*)(const Vec3f*, const int32_t*, const float*, size_t, uint32_t, const float*, const float*,
+                           const RigidTransform&, double*, Vec3f*);
+
+void mixGeneric(const Vec3f* rest, const int32_t* nb, const float* w, size_t K, uint32_t P, const float* cur,
+                const float* prev, const RigidTransform& head, double* acc, Vec3f* out) {
+    mixBody(rest, nb, w, K, P, cur, prev, head, acc, out);
+}
+
+#if defined(__x86_64__) || defined(__i386__)
+// No FMA contraction in the wider kernel: the same bits as the generic one.
+#pragma GCC push_options
+#pragma GCC optimize("fp-contract=off")
+__attribute__((target("avx2"))) void mixAvx2(const Vec3f* rest, const int32_t* nb, const float* w, size_t K,
+                                             uint32_t P, const float* cur, const float* prev,
+                                             const RigidTransform& head, double* acc, Vec3f* out) {
+    mixBody(rest, nb, w, K, P, cur, prev, head, acc, out);
+}
+#pragma GCC pop_options
+#endif
+
+MixKernel chooseMixKernel() {
+#if defined(__x86_64__) || defined(__i386__)
+    if (__builtin_cpu_supports("avx2")) return &mixAvx2;
+#endif
+    return &mixGeneric;
+}
+
+}  // namespace
+
 std::vector<Vec3f> mixStrands(const BoundStrands& D, const SrStrandFeatures& f, const std::vector<float>& weights,
                               const std::vector<Vec3f>& offsets, const std::vector<Vec3f>& prevOffsets,
                               const RigidTransform& head) {
@@ -174,21 +227,17 @@ std::vector<Vec3f> mixStrands(const BoundStrands& D, const SrStrandFeatures& f, 
         throw ValueError("SR strand mix: " + std::to_string(weights.size()) + " weights, " + std::to_string(offsets.size()) +
                          " guide offsets for " + std::to_string(N) + " strands x " + std::to_string(K) +
                          " neighbours x 2 and " + std::to_string(f.guides) + " guides x " + std::to_string(P) + " samples");
+    static const MixKernel kernel = chooseMixKernel();
+    static_assert(sizeof(Vec3f) == 3 * sizeof(float), "Vec3f arrays are read as floats");
+    const float* cur = reinterpret_cast<const float*>(offsets.data());
+    const float* prev = reinterpret_cast<const float*>(prevOffsets.data());
     std::vector<Vec3f> out(N * P);
     tbb::parallel_for(tbb::blocked_range<size_t>(0, N, 256), [&](const tbb::blocked_range<size_t>& r) {
+        std::vector<double> acc(3 * size_t(P));
         for (size_t s = r.begin(); s != r.end(); ++s) {
-            const Vec3f* rest = D.strand(s);
-            const int32_t* nb = &f.neighbour[s * K];
-            const float* w = &weights[s * K * 2];
-            for (uint32_t j = 0; j < P; ++j) {
-                Vec3d o(0, 0, 0);
-                for (size_t k = 0; k < K; ++k) {
-                    const size_t i = size_t(nb[k]) * P + j;
-                    const Vec3d cur(offsets[i]), prev(prevOffsets[i]);
-                    o += cur * double(w[2 * k]) + (cur - prev) * double(w[2 * k + 1]);
-                }
-                out[s * P + j] = Vec3f(head.apply(Vec3d(rest[j]) + o));
-            }
+            std::fill(acc.begin(), acc.end(), 0.0);
+            kernel(D.strand(s), &f.neighbour[s * K], &weights[s * K * 2], K, P, cur, prev, head, acc.data(),
+                   &out[s * P]);
         }
     });
     return out;

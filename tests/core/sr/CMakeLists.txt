@@ -1,2 +1,2 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
-hairsr_test(test_sr SOURCES test_sr_model.cpp LIBS hairsr_sr TIMEOUT 120)
+hairsr_test(test_sr SOURCES test_sr_model.cpp test_sr_strand_weights.cpp LIBS hairsr_sr TBB::tbb TIMEOUT 120)

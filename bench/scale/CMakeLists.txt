@@ -1,0 +1,3 @@
+# SPDX-License-Identifier: GPL-3.0-or-later
+add_executable(hairsr_bench_scene bench_scene_main.cpp)
+target_link_libraries(hairsr_bench_scene PRIVATE hairsr_bench_suite)
