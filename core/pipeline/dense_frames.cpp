@@ -45,6 +45,9 @@ DenseFrames::DenseFrames(const SceneDesc& scene, const GroomSetup& groom, Collid
             if (n) *n = Vec3d(0, 0, 1);
             return lower;
         };
+        // The spatial order of the strands, once per groom: the roots are bound to the scalp and
+        // move rigidly with the head, so the rest roots' order is every frame's.
+        mOrder = spatialOrder(groom.upres->dense().rest, groom.upres->denseOffsets());
     }
 }
 
@@ -116,6 +119,7 @@ std::vector<Vec3f> DenseFrames::postProcessed(int frame, std::vector<Vec3f> dens
         po.lengths = mLengths;
         po.collisions = mCollisions;
         po.margin = mScene.sim.collisionMargin / mScene.metresPerUnit;
+        if (!mOrder.empty()) po.order = &mOrder;
         report = postProcess(dense, up.denseOffsets(), up.denseRestLengths(), mCollisions ? &mSdf : nullptr, po,
                              progress);
     }

@@ -60,6 +60,7 @@ private:
     bool mLengths = true, mCollisions = false;
     SignedDistance mSdf;
     std::vector<Box3d> mBoxes;  ///< world bounds of each collider at the current frame
+    std::vector<uint32_t> mOrder;  ///< [dense] spatial order of the rest roots (collisions only)
 };
 
 }  // namespace hairsr

@@ -25,6 +25,9 @@ void PostProcessOptions::validate() const {
                          std::to_string(lengthTolerance));
     if (!(collisionTolerance >= 0 && std::isfinite(collisionTolerance)))
         throw ValueError("post-process: collisionTolerance must be >= 0 scene units");
+    if (!(sdfLipschitz >= 0 && std::isfinite(sdfLipschitz)))
+        throw ValueError("post-process: sdfLipschitz must be >= 0 (0 = query every sample), got " +
+                         std::to_string(sdfLipschitz));
     if (maxIterations < 1 || maxIterations > 100)
         throw ValueError("post-process: maxIterations must be 1..100, got " + std::to_string(maxIterations));
 }
@@ -113,14 +116,33 @@ struct StrandPass {
 
 /// One strand: follow-the-leader, with collision handling per particle when `sdf` is given.
 StrandPass projectStrand(Vec3f* pts, const float* rest, uint32_t n, const SignedDistance* sdf, double margin,
-                         double tolerance) {
+                         double tolerance, double lipschitz) {
     StrandPass out;
     if (n < 2) return out;
     Vec3d parent(pts[0]);
     Vec3d prevDir = normalizedOr(Vec3d(pts[1]) - parent, Vec3d(0, 0, 1));
+    // A lower bound of the signed distance at the last placed sample (-inf: none). A sample
+    // placed at rest length `len` from it has at least that minus lipschitz * len (plus the
+    // float rounding of the stored parent): when that is already beyond the margin the sample
+    // would not be pushed, and its queries are skipped (it moves exactly as with them).
+    double bound = -1e300;
+    const bool canSkip = rest && sdf && lipschitz > 0;
     for (uint32_t i = 1; i < n; ++i) {
         const double len = rest ? double(rest[i]) : distance(Vec3d(pts[i]), Vec3d(pts[i - 1]));
         Vec3d p = rest ? placeOnRay(parent, Vec3d(pts[i]), prevDir, len) : Vec3d(pts[i]);
+        if (canSkip) {
+            const double slack = 1e-6 * (1.0 + len + std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}));
+            const double lower = bound - lipschitz * (len + slack);
+            if (lower > margin) {
+                bound = lower;
+                if (len > 0) prevDir = normalizedOr(p - parent, prevDir);
+                pts[i] = Vec3f(p);
+                const double L = distance(Vec3d(pts[i]), parent);
+                out.maxLengthError = std::max(out.maxLengthError, len > 0 ? std::fabs(L - len) / len : L);
+                parent = Vec3d(pts[i]);
+                continue;
+            }
+        }
         if (sdf) {
             double d = 0;
             bool known = false;  // d is the distance at the final p
@@ -144,6 +166,7 @@ StrandPass projectStrand(Vec3f* pts, const float* rest, uint32_t n, const Signed
                 known = false;
             }
             if (!known) d = (*sdf)(Vec3d(Vec3f(p)), nullptr);
+            bound = d;
             out.minDistance = std::min(out.minDistance, d);
             if (d < margin - tolerance) ++out.inside;
         }
@@ -173,7 +196,10 @@ inline uint32_t spreadBits10(uint32_t v) {
 /// same neighbourhood one after the other and find its voxels in the cache (at 100k strands a
 /// level set does not fit in the cache; in file order each query missed it). Each strand is
 /// processed independently, so the order changes no result.
+}  // namespace
+
 std::vector<uint32_t> spatialOrder(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets) {
+    checkLayout(positions, offsets, nullptr, "spatial order");
     const size_t n = offsets.size() - 1;
     Box3d box;
     for (size_t s = 0; s < n; ++s)
@@ -197,14 +223,12 @@ std::vector<uint32_t> spatialOrder(const std::vector<Vec3f>& positions, const st
     return order;
 }
 
-}  // namespace
-
 void lengthProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
                       const std::vector<float>& restLengths) {
     checkLayout(positions, offsets, &restLengths, "length projection");
     forStrands(offsets.size() - 1, [&](size_t s) {
         (void)projectStrand(positions.data() + offsets[s], restLengths.data() + offsets[s],
-                            offsets[s + 1] - offsets[s], nullptr, 0, 0);
+                            offsets[s + 1] - offsets[s], nullptr, 0, 0, 0);
     });
 }
 
@@ -284,7 +308,21 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
 
     // Only the signed-distance queries profit from a spatial order; lengths alone run in
     // file order (contiguous memory).
-    const std::vector<uint32_t> order = query ? spatialOrder(positions, offsets) : std::vector<uint32_t>{};
+    std::vector<uint32_t> own;
+    const std::vector<uint32_t>* order = nullptr;
+    if (query && options.order) {
+        if (options.order->size() != n)
+            throw ValueError("post-process: the strand order has " + std::to_string(options.order->size()) +
+                             " entries for " + std::to_string(n) + " strands");
+        std::vector<uint8_t> seen(n, 0);
+        for (uint32_t s : *options.order)
+            if (s >= n || seen[s]++)
+                throw ValueError("post-process: the strand order is not a permutation (strand " + std::to_string(s) + ")");
+        order = options.order;
+    } else if (query) {
+        own = spatialOrder(positions, offsets);
+        order = &own;
+    }
     rep.converged = false;
     for (int it = 0; it < options.maxIterations; ++it) {
         checkCancelled(progress);
@@ -292,11 +330,11 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
             tbb::blocked_range<size_t>(0, n, 64), StrandPass{},
             [&](const tbb::blocked_range<size_t>& r, StrandPass acc) {
                 for (size_t k = r.begin(); k != r.end(); ++k) {
-                    const size_t s = order.empty() ? k : order[k];
+                    const size_t s = order ? (*order)[k] : k;
                     StrandPass one = projectStrand(positions.data() + offsets[s],
                                                    rep.lengthsRun ? restLengths.data() + offsets[s] : nullptr,
                                                    offsets[s + 1] - offsets[s], query, options.margin,
-                                                   options.collisionTolerance);
+                                                   options.collisionTolerance, options.sdfLipschitz);
                     acc.pushed += one.pushed;
                     acc.inside += one.inside;
                     acc.minDistance = std::min(acc.minDistance, one.minDistance);

@@ -42,6 +42,17 @@ struct PostProcessOptions {
     double lengthTolerance = 1e-4;  ///< relative: |L - L0| <= tol * L0 per segment (+ round-off)
     double collisionTolerance = 1e-6; ///< scene units: SDF >= margin - tol counts as outside
     int maxIterations = 4;          ///< length + collision rounds, >= 1
+    /// The signed distance changes by at most this factor times the distance moved (1 for an
+    /// exact distance; a trilinear level set stays below sqrt(3), and the box bound of
+    /// core/pipeline/dense_frames.cpp is 1). Samples placed at rest length from a parent that is
+    /// farther than margin + sdfLipschitz * length from every collider are then outside without
+    /// a query, and the queries are skipped; the positions are the same as with every sample
+    /// queried (tests/core/upres/test_post_process.cpp). 0 = query every sample.
+    double sdfLipschitz = 2.0;
+    /// Strand visiting order with collisions (a permutation of the strands, e.g. spatialOrder()
+    /// of the rest groom computed once); null = spatialOrder() of these positions, every call.
+    /// The order changes no result. ValueError when it is not a permutation.
+    const std::vector<uint32_t>* order = nullptr;
     /// Throws ValueError naming the field and its unit.
     void validate() const;
 };
@@ -83,6 +94,11 @@ size_t collisionProjection(std::vector<Vec3f>& positions, const std::vector<uint
 PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
                               const std::vector<float>& restLengths, const SignedDistance* sdf,
                               const PostProcessOptions& options = {}, Progress* progress = nullptr);
+
+/// Strand indices sorted by the Morton code of their roots (positions [points], `offsets`
+/// [strands + 1]): neighbours in this order are neighbours on the scalp, so their signed-distance
+/// queries hit the same voxels in the cache. ValueError on a bad layout.
+std::vector<uint32_t> spatialOrder(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets);
 
 /// Max over segments of |L - L0| / L0 (|L| for L0 = 0).
 double maxLengthError(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,

@@ -2,7 +2,11 @@
 // Post-process: follow-the-leader length projection and collision projection.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <cmath>
 #include <random>
+
+#include <tbb/global_control.h>
 
 #include "core/base/error.h"
 #include "core/base/progress.h"
@@ -233,4 +237,106 @@ TEST(PostProcess, StrandOrderChangesNoResult) {
             ASSERT_TRUE(x.x == y.x && x.y == y.y && x.z == y.z) << "strand " << s << " sample " << i;
         }
     }
+}
+
+namespace {
+
+/// Strands rooted on the unit sphere, some diving into it and some standing out, with rest
+/// lengths that differ from their current lengths (so length projection moves every sample).
+Polylines headStrands(int strands, int samples, uint64_t seed) {
+    Polylines p;
+    std::mt19937_64 rng(seed);
+    std::uniform_real_distribution<double> U(-1, 1);
+    for (int s = 0; s < strands; ++s) {
+        Vec3d n = normalizedOr(Vec3d(U(rng), U(rng), U(rng)), Vec3d(0, 0, 1));
+        Vec3d dir = normalizedOr(Vec3d(U(rng), U(rng), U(rng)) * 0.8 + n * (s % 3 == 0 ? -1.0 : 0.6), n);
+        for (int j = 0; j < samples; ++j) {
+            p.positions.push_back(Vec3f(n + dir * (0.05 * j) + Vec3d(U(rng), U(rng), U(rng)) * 0.004));
+            p.rest.push_back(j ? 0.05f + 0.002f * float(j % 3) : 0.0f);
+        }
+        p.offsets.push_back(uint32_t(p.positions.size()));
+    }
+    return p;
+}
+
+/// A sphere with a ripple (Lipschitz constant below 1.3), counting its queries.
+struct CountingBumpySdf {
+    std::atomic<size_t>* queries;
+    double operator()(const Vec3d& p, Vec3d* normal) const {
+        ++*queries;
+        const double l = length(p);
+        const double ripple = 0.02 * std::sin(12.0 * p.x) * std::cos(9.0 * p.z);
+        if (normal) *normal = normalizedOr(p, Vec3d(0, 0, 1));
+        return l - 1.0 + ripple;
+    }
+};
+
+bool sameBits(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
+    if (a.size() != b.size()) return false;
+    for (size_t i = 0; i < a.size(); ++i)
+        if (!(a[i].x == b[i].x && a[i].y == b[i].y && a[i].z == b[i].z)) return false;
+    return true;
+}
+
+}  // namespace
+
+TEST(PostProcess, SkippingQueriesOfFarSamplesChangesNoPositionAndIsThreadIndependent) {
+    // The path that skips the queries of samples a Lipschitz bound proves outside the margin
+    // against the one that queries every sample (sdfLipschitz = 0, the post-process as it was):
+    // the same bits, the same pushes and length errors, fewer queries; and 1 thread against 2.
+    const Polylines input = headStrands(600, 24, 9);
+    std::atomic<size_t> queries{0};
+    SignedDistance sdf = CountingBumpySdf{&queries};
+    PostProcessOptions every;
+    every.margin = 0.01;
+    every.sdfLipschitz = 0;
+    PostProcessOptions skip = every;
+    skip.sdfLipschitz = 2.0;
+    Polylines a = input, b = input;
+    const PostProcessReport ra = postProcess(a.positions, a.offsets, a.rest, &sdf, every);
+    const size_t everyQueries = queries.exchange(0);
+    const PostProcessReport rb = postProcess(b.positions, b.offsets, b.rest, &sdf, skip);
+    const size_t skipQueries = queries.exchange(0);
+    EXPECT_GT(ra.samplesPushed, 100u);
+    EXPECT_TRUE(sameBits(a.positions, b.positions));
+    EXPECT_EQ(ra.samplesPushed, rb.samplesPushed);
+    EXPECT_EQ(ra.iterations, rb.iterations);
+    EXPECT_EQ(ra.maxLengthError, rb.maxLengthError);
+    EXPECT_EQ(ra.samplesInside, rb.samplesInside);
+    EXPECT_EQ(ra.converged, rb.converged);
+    EXPECT_LT(skipQueries, everyQueries * 9 / 10) << "far samples must not be queried";
+    std::vector<std::vector<Vec3f>> byThreads;
+    for (int threads : {1, 2}) {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, size_t(threads));
+        Polylines t = input;
+        postProcess(t.positions, t.offsets, t.rest, &sdf, skip);
+        byThreads.push_back(t.positions);
+    }
+    EXPECT_TRUE(sameBits(byThreads[0], byThreads[1]));
+    EXPECT_TRUE(sameBits(byThreads[0], b.positions));
+    skip.sdfLipschitz = -1;
+    EXPECT_THROW(postProcess(b.positions, b.offsets, b.rest, &sdf, skip), ValueError);
+}
+
+TEST(PostProcess, AGivenStrandOrderChangesNoResultAndMustBeAPermutation) {
+    const Polylines input = headStrands(300, 12, 4);
+    testgeo::SphereSdf head{{0, 0, 0}, 1.0};
+    SignedDistance sdf = head;
+    PostProcessOptions opt;
+    opt.margin = 0.01;
+    Polylines a = input, b = input;
+    const std::vector<uint32_t> order = spatialOrder(input.positions, input.offsets);
+    ASSERT_EQ(order.size(), 300u);
+    postProcess(a.positions, a.offsets, a.rest, &sdf, opt);
+    std::vector<uint32_t> reversed(order.rbegin(), order.rend());
+    opt.order = &reversed;
+    postProcess(b.positions, b.offsets, b.rest, &sdf, opt);
+    EXPECT_TRUE(sameBits(a.positions, b.positions));
+    std::vector<uint32_t> twice = order;
+    twice[1] = twice[0];
+    opt.order = &twice;
+    EXPECT_THROW(postProcess(b.positions, b.offsets, b.rest, &sdf, opt), ValueError);
+    std::vector<uint32_t> shortOrder(order.begin(), order.end() - 1);
+    opt.order = &shortOrder;
+    EXPECT_THROW(postProcess(b.positions, b.offsets, b.rest, &sdf, opt), ValueError);
 }
