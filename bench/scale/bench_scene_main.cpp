@@ -3,8 +3,10 @@
 // bench_scenes.h) at a given size to a folder, so that the bake and the full simulation can be
 // timed on it by hand or by bench/scale/scaling.sh (docs/benchmarks.md, "Scaling").
 //   hairsr_bench_scene --strands N [--samples 32] [--guides 256] [--frames 24]
-//                      [--guide-substeps S] --out DIR
-// Prints the scene file's path on stdout.
+//                      [--guide-substeps S] [--substeps S] --out DIR
+// Prints the scene file's path on stdout: scene.json, or with --guide-substeps a copy whose
+// guides run at S substeps (scene_guides.json), and with --substeps also a copy whose full
+// simulation runs at S substeps (scene_sim.json, printed on a second line).
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -16,12 +18,12 @@
 int main(int argc, char** argv) {
     hairsr::BenchSceneSpec spec;
     std::string out;
-    int guideSubsteps = 0;
+    int guideSubsteps = 0, substeps = 0;
     for (int i = 1; i < argc; ++i) {
         const char* a = argv[i];
         if (!std::strcmp(a, "--help") || !std::strcmp(a, "-h")) {
             std::printf("usage: hairsr_bench_scene --strands N [--samples 32] [--guides 256] [--frames 24] "
-                        "[--guide-substeps S (0 = the scene's)] --out DIR\n");
+                        "[--guide-substeps S (0 = the scene's)] [--substeps S (full simulation)] --out DIR\n");
             return 0;
         }
         if (i + 1 >= argc) {
@@ -34,6 +36,7 @@ int main(int argc, char** argv) {
         else if (!std::strcmp(a, "--guides")) spec.guides = uint32_t(std::strtoul(v, nullptr, 10));
         else if (!std::strcmp(a, "--frames")) spec.frames = std::atoi(v);
         else if (!std::strcmp(a, "--guide-substeps")) guideSubsteps = std::atoi(v);
+        else if (!std::strcmp(a, "--substeps")) substeps = std::atoi(v);
         else if (!std::strcmp(a, "--out")) out = v;
         else {
             std::fprintf(stderr, "unknown option %s (--help for usage)\n", a);
@@ -50,6 +53,11 @@ int main(int argc, char** argv) {
         if (guideSubsteps > 0)
             file = hairsr::writeGuideVariant(sc, guideSubsteps, sc.file.parent_path() / "scene_guides.json");
         std::printf("%s\n", file.string().c_str());
+        if (substeps > 0) {
+            const std::filesystem::path sim = hairsr::writeSceneVariant(sc, substeps, sc.desc.sim.iterations,
+                                                                        sc.file.parent_path() / "scene_sim.json");
+            std::printf("%s\n", sim.string().c_str());
+        }
     } catch (const std::exception& e) {
         std::fprintf(stderr, "hairsr_bench_scene: %s\n", e.what());
         return 1;

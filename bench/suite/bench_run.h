@@ -57,6 +57,10 @@ struct BenchRecord {
     CacheMetrics m;
     double jitterRatio = 0;          ///< jitter / the ground truth's jitter
     double msPerFrame = 0;           ///< child wall time / frames, end to end
+    /// The frame loop alone: the child's --stats total less its one-time set-up (scene load,
+    /// colliders, scalp and guides, model: `setupMs`), / frames; 0 when the child gave none.
+    double loopMsPerFrame = 0;
+    double setupMs = 0;
     double wallS = 0;
     double peakRssMb = 0;            ///< child's ru_maxrss
     uint64_t bytesWritten = 0;       ///< the cache's size
@@ -81,7 +85,8 @@ struct BenchGroundTruth {
     int cheapGuideSubsteps = 0;
 };
 
-/// Cost of just writing the frames of a size (a CurveCacheWriter fed precomputed frames).
+/// Cost of just writing the frames of a size (a CurveCacheWriter fed precomputed frames,
+/// positions and velocities, as a bake writes them).
 struct BenchWriteOnly {
     uint32_t strands = 0;
     int frames = 0;

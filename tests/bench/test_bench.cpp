@@ -276,6 +276,13 @@ TEST(BenchRun, TinyBenchEndToEnd) {
     EXPECT_TRUE(srSeen);
     ASSERT_EQ(j["write_only"].size(), 1u);
     EXPECT_GT(j["write_only"][0]["ms_per_frame"].get<double>(), 0);
+    // The frame loop's cost, read from each child's --stats: its set-up (load, colliders, scalp
+    // and guides, model) is taken out, so the loop is below the end-to-end figure.
+    for (auto& [k, r] : byMethod) {
+        EXPECT_GT(r["setup_ms"].get<double>(), 0) << k;
+        EXPECT_GT(r["loop_ms_per_frame"].get<double>(), 0) << k;
+        EXPECT_LT(r["loop_ms_per_frame"].get<double>(), r["ms_per_frame"].get<double>()) << k;
+    }
     const std::string md = benchMarkdown(rep);
     EXPECT_NE(md.find("| interp-ftl |"), std::string::npos);
     EXPECT_NE(md.find("Ground truth of bench-in-0"), std::string::npos);
