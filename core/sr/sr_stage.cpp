@@ -72,6 +72,11 @@ SuperResolve makeStrandStage(std::shared_ptr<SrModel> model, const Upres& up, co
         void build(const Upres& u) {
             features = srStrandFeatures(u.guides(), u.dense(), featureOptions);
             weights = net->weights(features);
+            // Per frame the mix needs the neighbours alone: the descriptors (at 1M strands and
+            // K = 8 the pair channels are 640 MB) are dropped once the weights are made.
+            std::vector<float>().swap(features.pair);
+            std::vector<float>().swap(features.strand);
+            std::vector<float>().swap(features.idw);
             up = &u;
         }
     };
