@@ -112,9 +112,13 @@ BakeJob::BakeJob(const SceneDesc& scene, const BakePlan& plan, Progress* progres
     m.data = loadSceneData(m.scene, progress);
     m.setup.loadMs = msSince(t0);
 
+    // Deforming colliders: every frame the bake steps through (the simulations start at the
+    // scene's first frame) must have its mesh; each is read when the bake reaches it.
+    checkColliderSequences(m.data.desc, m.scene.frameStart, plan.frames.last);
     t0 = std::chrono::steady_clock::now();
-    m.colliders = buildColliders(m.data.desc, m.data.colliderMeshes, progress,
-                                 hairSegmentScale(m.data.groom));
+    const SceneDesc* desc = &m.data.desc;
+    m.colliders = buildColliders(m.data.desc, m.data.colliderMeshes, progress, hairSegmentScale(m.data.groom),
+                                 [desc](size_t i, int f) { return readColliderFrame(*desc, i, f); });
     m.setup.collidersMs = msSince(t0);
     // A groom made elsewhere: say what the bake would otherwise handle silently.
     if (progress)

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/base/progress.h"
 #include "core/base/transform.h"
 
 namespace hairsr {
@@ -29,6 +30,16 @@ public:
     /// Used to tell a teleport (a jump larger than any plausible motion) from fast motion.
     virtual Box3d restBounds() const { return {}; }
     void setName(std::string n) { mName = std::move(n); }
+
+    /// Brings a collider whose shape changes over time (a deforming mesh) to scene frame
+    /// `frame`; rigid colliders ignore it (their motion is their transform). Not thread-safe.
+    virtual void setFrame(int frame, Progress* progress = nullptr) { (void)frame; (void)progress; }
+    /// True for a collider whose shape changes per frame (setFrame() does something).
+    virtual bool deforms() const { return false; }
+    /// Velocity of the surface at world point `p` due to the shape's own deformation between
+    /// the previous frame and the current one, scene units / s (zero for rigid colliders: their
+    /// velocity comes from the transforms, see ColliderSet::surfaceVelocity()).
+    virtual Vec3d deformationVelocity(const Vec3d& p) const { (void)p; return {}; }
 
 protected:
     /// Signed distance in the collider's rest frame.

@@ -43,6 +43,17 @@ void ColliderSet::resetPrevious() {
     for (size_t i = 0; i < mColliders.size(); ++i) mPrevious[i] = mColliders[i]->transform();
 }
 
+void ColliderSet::setFrame(int frame, Progress* progress) {
+    for (auto& c : mColliders)
+        if (c->deforms()) c->setFrame(frame, progress);
+}
+
+bool ColliderSet::anyDeforming() const {
+    for (const auto& c : mColliders)
+        if (c->deforms()) return true;
+    return false;
+}
+
 double ColliderSet::signedDistance(const Vec3d& p, Vec3d* normal, int* which) const {
     double best = std::numeric_limits<double>::infinity();
     int bestIndex = -1;
@@ -58,8 +69,11 @@ double ColliderSet::signedDistance(const Vec3d& p, Vec3d* normal, int* which) co
 
 Vec3d ColliderSet::surfaceVelocity(int which, const Vec3d& p, double dt) const {
     if (which < 0 || size_t(which) >= mColliders.size() || !(dt > 0)) return {};
-    const Vec3d rest = mColliders[size_t(which)]->transform().inverse().apply(p);
-    return (p - mPrevious[size_t(which)].apply(rest)) / dt;
+    const Collider& c = *mColliders[size_t(which)];
+    const Vec3d rest = c.transform().inverse().apply(p);
+    Vec3d v = (p - mPrevious[size_t(which)].apply(rest)) / dt;
+    if (c.deforms()) v += c.deformationVelocity(p);
+    return v;
 }
 
 }  // namespace hairsr

@@ -26,14 +26,20 @@ public:
     void setTransforms(const std::vector<RigidTransform>& t);
     /// Makes the previous transforms equal the current ones (zero surface velocity).
     void resetPrevious();
+    /// Brings every deforming collider to scene frame `frame` (Collider::setFrame(); a level set
+    /// rebuilt from that frame's mesh when the frame changes, nothing for rigid colliders).
+    void setFrame(int frame, Progress* progress = nullptr);
+    /// True when some collider deforms (its shape, not only its transform, changes per frame).
+    bool anyDeforming() const;
 
     /// Minimum signed distance over all colliders at world point `p`, scene units (negative
     /// inside any of them); +infinity when the set is empty. `normal` receives the outward
     /// unit normal of the closest collider, `which` its index (-1 when empty).
     double signedDistance(const Vec3d& p, Vec3d* normal = nullptr, int* which = nullptr) const;
 
-    /// Velocity (scene units / s) of the surface of collider `which` at world point `p`,
-    /// assuming it moved rigidly from its previous to its current transform in `dt` seconds.
+    /// Velocity (scene units / s) of the surface of collider `which` at world point `p`:
+    /// the rigid part, as if it moved from its previous to its current transform in `dt`
+    /// seconds, plus its own deformation velocity (Collider::deformationVelocity()).
     Vec3d surfaceVelocity(int which, const Vec3d& p, double dt) const;
 
     const RigidTransform& previousTransform(size_t i) const { return mPrevious[i]; }

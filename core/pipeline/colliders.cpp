@@ -5,6 +5,7 @@
 
 #include "core/base/error.h"
 #include "core/collide/analytic.h"
+#include "core/collide/deforming_mesh.h"
 #include "core/collide/mesh_level_set.h"
 
 namespace hairsr {
@@ -32,7 +33,7 @@ double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene, double hair
 }
 
 ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& meshes,
-                           Progress* progress, double hairScale) {
+                           Progress* progress, double hairScale, const ColliderFrameFn& frames) {
     ColliderSet set;
     for (size_t i = 0; i < scene.colliders.size(); ++i) {
         checkCancelled(progress);
@@ -46,9 +47,18 @@ ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& m
             case ColliderShape::Mesh: {
                 if (i >= meshes.size() || meshes[i].triangleCount() == 0)
                     throw ValueError("its mesh is empty");
-                col = makeMeshCollider(meshes[i],
-                                       c.voxelSize > 0 ? c.voxelSize : defaultVoxelSize(meshes[i], scene, hairScale),
-                                       progress);
+                const double voxel = c.voxelSize > 0 ? c.voxelSize : defaultVoxelSize(meshes[i], scene, hairScale);
+                if (c.attach == ColliderAttach::Deforming) {
+                    if (!frames) throw ValueError("it deforms, but no reader of its mesh sequence was given");
+                    DeformingMeshOptions o;
+                    o.levelSet.voxelSize = voxel;
+                    o.fps = scene.fps;
+                    o.firstFrame = scene.frameStart;
+                    col = std::make_unique<DeformingMeshCollider>(
+                        meshes[i], o, [frames, i](int f) { return frames(i, f); }, progress);
+                } else {
+                    col = makeMeshCollider(meshes[i], voxel, progress);
+                }
                 break;
             }
             }

@@ -3,6 +3,7 @@
 // per frame.
 #pragma once
 
+#include <functional>
 #include <vector>
 
 #include "core/base/progress.h"
@@ -23,13 +24,21 @@ double hairSegmentScale(const StrandSet& groom);
 /// (bounds the level set's size); at least the scene's collision margin / 2.
 double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene, double hairScale = 0);
 
-/// One collider per scene collider, in order. `meshes` is aligned with scene.colliders; a mesh
-/// collider uses its "voxel_size" or defaultVoxelSize(mesh, scene, hairScale). Throws
-/// ValueError for a degenerate collider, naming it.
-ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& meshes,
-                           Progress* progress = nullptr, double hairScale = 0);
+/// Frame `frame`'s mesh of scene collider `index` (attach deforming): world coordinates, scene
+/// units (io/scene/scene_data.h readColliderFrame() reads it from the collider's sequence).
+using ColliderFrameFn = std::function<TriMesh(size_t index, int frame)>;
 
-/// Transforms of every collider at `frame`.
+/// One collider per scene collider, in order. `meshes` is aligned with scene.colliders; a mesh
+/// collider uses its "voxel_size" or defaultVoxelSize(mesh, scene, hairScale), the rest mesh's
+/// for every frame of a deforming one. A deforming collider (attach deforming) starts at its
+/// rest mesh and reads its frames through `frames` (ColliderSet::setFrame(); required when
+/// there is one). Throws ValueError for a degenerate collider, naming it.
+ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& meshes,
+                           Progress* progress = nullptr, double hairScale = 0,
+                           const ColliderFrameFn& frames = {});
+
+/// Transforms of every collider at `frame` (identity for deforming ones: their meshes are in
+/// world coordinates; their shape follows ColliderSet::setFrame()).
 std::vector<RigidTransform> colliderTransforms(const SceneDesc& scene, double frame);
 
 }  // namespace hairsr

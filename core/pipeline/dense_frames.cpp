@@ -99,6 +99,7 @@ std::vector<Vec3f> DenseFrames::postProcessed(int frame, std::vector<Vec3f> dens
     PostProcessReport report;
     if (mLengths || mCollisions) {
         if (mCollisions) {
+            mColliders->setFrame(frame, progress);
             mColliders->setTransforms(colliderTransforms(mScene, frame));
             mBoxes.clear();
             for (size_t c = 0; c < mColliders->size(); ++c) {

@@ -25,6 +25,7 @@ SimRunStats runSimulation(const SceneDesc& scene, const StrandSet& rest, Collide
                          " lie outside the scene's range " + std::to_string(scene.frameStart) + "-" +
                          std::to_string(scene.frameEnd));
     if (colliders && !colliders->empty()) {
+        colliders->setFrame(scene.frameStart, progress);
         colliders->setTransforms(colliderTransforms(scene, scene.frameStart));
         colliders->resetPrevious();
     }
@@ -50,6 +51,9 @@ SimRunStats runSimulation(const SceneDesc& scene, const StrandSet& rest, Collide
     for (int f = scene.frameStart + 1; f <= writeLast; ++f) {
         checkCancelled(progress);
         auto ts = std::chrono::steady_clock::now();
+        // A deforming collider takes frame f's shape for the whole step to f (its surface
+        // velocity carries the motion from f - 1).
+        if (colliders && !colliders->empty()) colliders->setFrame(f, progress);
         solver.stepFrame(scene.headMotion.at(f),
                          colliders && !colliders->empty() ? colliderTransforms(scene, f)
                                                           : std::vector<RigidTransform>{},

@@ -26,6 +26,7 @@ RigidTransform SceneDesc::colliderTransform(const ColliderDesc& c, double frame)
     case ColliderAttach::Static: return RigidTransform::identity();
     case ColliderAttach::Head: return headMotion.at(frame);
     case ColliderAttach::Own: return c.motion.at(frame);
+    case ColliderAttach::Deforming: return RigidTransform::identity();  // the meshes are in world space
     }
     return RigidTransform::identity();
 }

@@ -40,11 +40,13 @@ inline constexpr EnumName<ColliderShape> kColliderShapeNames[] = {
     {ColliderShape::Capsule, "capsule", "an analytic capsule (segment a-b, radius)"},
 };
 /// Static: fixed in the world. Head: follows the head motion. Own: its own keyframed motion.
-enum class ColliderAttach { Static, Head, Own };
+/// Deforming: a mesh given per frame (`sequence`), in world coordinates, not moved by transforms.
+enum class ColliderAttach { Static, Head, Own, Deforming };
 inline constexpr EnumName<ColliderAttach> kColliderAttachNames[] = {
     {ColliderAttach::Static, "static", "fixed in the world"},
     {ColliderAttach::Head, "head", "follows the head motion"},
     {ColliderAttach::Own, "own", "its own keyframed motion"},
+    {ColliderAttach::Deforming, "deforming", "a mesh per frame (sequence), level set rebuilt per frame"},
 };
 
 struct ColliderDesc {
@@ -57,6 +59,11 @@ struct ColliderDesc {
     double voxelSize = 0;        ///< Mesh: level-set voxel edge, scene units; 0 = automatic
     ColliderAttach attach = ColliderAttach::Head;
     RigidMotion motion;          ///< for Own
+    /// For Deforming: the per-frame mesh files, one run of '#' in the name standing for the
+    /// frame number zero-padded to the run's length ("body/body.####.obj"), resolved against
+    /// the scene file's folder. Same unit_scale as `mesh`; world coordinates, not carried by
+    /// the head motion. `mesh` is the rest pose (groom checks, the state before the first frame).
+    std::filesystem::path sequence;
 };
 
 /// How dense hair is made from guides (the `upres` section of a scene file).

@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "io/scene/scene_data.h"
 
+#include <cstdio>
+#include <filesystem>
+
 #include "core/base/error.h"
 #include "core/scene/up_axis.h"
 #include "core/strand/resample.h"
@@ -57,6 +60,52 @@ SceneData loadSceneData(const SceneDesc& desc, Progress* progress) {
         reportProgress(progress, "load", 3 + int64_t(i), 2 + int64_t(desc.colliders.size()));
     }
     return d;
+}
+
+std::filesystem::path sequenceFramePath(const std::filesystem::path& pattern, int frame) {
+    const std::string name = pattern.filename().string();
+    const size_t a = name.find('#');
+    if (a == std::string::npos) return pattern;
+    size_t b = name.find_first_not_of('#', a);
+    if (b == std::string::npos) b = name.size();
+    char num[32];
+    std::snprintf(num, sizeof num, "%0*d", int(b - a), frame);
+    return pattern.parent_path() / (name.substr(0, a) + num + name.substr(b));
+}
+
+TriMesh readColliderFrame(const SceneDesc& desc, size_t index, int frame) {
+    if (index >= desc.colliders.size())
+        throw ValueError("collider " + std::to_string(index) + ": no such collider");
+    const ColliderDesc& c = desc.colliders[index];
+    if (c.sequence.empty())
+        throw ValueError("colliders[" + std::to_string(index) + "]: has no mesh sequence");
+    const std::filesystem::path file = sequenceFramePath(c.sequence, frame);
+    TriMesh m = readMesh(file, c.mesh.object);
+    scaleMesh(m, c.mesh.unitScale);
+    m.validate(file.string());
+    if (m.name.empty()) m.name = c.name;
+    return m;
+}
+
+void checkColliderSequences(const SceneDesc& desc, int first, int last) {
+    std::string message;
+    for (size_t i = 0; i < desc.colliders.size(); ++i) {
+        const ColliderDesc& c = desc.colliders[i];
+        if (c.attach != ColliderAttach::Deforming) continue;
+        std::vector<int> missing;
+        for (int f = first; f <= last; ++f)
+            if (!std::filesystem::exists(sequenceFramePath(c.sequence, f))) missing.push_back(f);
+        if (missing.empty()) continue;
+        std::string list;
+        for (size_t k = 0; k < missing.size() && k < 5; ++k)
+            list += (k ? ", " : "") + sequenceFramePath(c.sequence, missing[k]).string();
+        if (missing.size() > 5) list += ", ...";
+        if (!message.empty()) message += "; ";
+        message += "colliders[" + std::to_string(i) + "].sequence (" + c.sequence.string() + "): " +
+                   std::to_string(missing.size()) + " of frames " + std::to_string(first) + "-" +
+                   std::to_string(last) + " missing: " + list;
+    }
+    if (!message.empty()) throw IoError(message);
 }
 
 }  // namespace hairsr

@@ -256,6 +256,22 @@ ColliderDesc readCollider(const json& j, const std::string& path, const fs::path
     } else if (c.attach == ColliderAttach::Own) {
         r.fail(r.keyPath("motion"), "missing (required when \"attach\" is \"own\")");
     }
+    if (c.attach == ColliderAttach::Deforming && c.shape != ColliderShape::Mesh)
+        r.fail(r.keyPath("attach"), "\"deforming\" needs \"type\": \"mesh\" (a mesh sequence)");
+    if (r.get("sequence")) {
+        if (c.attach != ColliderAttach::Deforming)
+            r.fail(r.keyPath("sequence"), "only a collider with \"attach\": \"deforming\" has a mesh sequence");
+        c.sequence = r.filePath("sequence", true);
+        const std::string name = c.sequence.filename().string();
+        const size_t a = name.find('#');
+        const size_t b = a == std::string::npos ? a : name.find_first_not_of('#', a);
+        if (a == std::string::npos || (b != std::string::npos && name.find('#', b) != std::string::npos))
+            r.fail(r.keyPath("sequence"), "the file name needs one run of '#' for the frame number (e.g. "
+                                          "\"body/body.####.obj\"), got \"" + name + "\"");
+    } else if (c.attach == ColliderAttach::Deforming) {
+        r.fail(r.keyPath("sequence"), "missing (required when \"attach\" is \"deforming\": the per-frame "
+                                      "meshes, e.g. \"body/body.####.obj\")");
+    }
     r.finish();
     return c;
 }
@@ -544,6 +560,7 @@ std::string sceneToJson(const SceneDesc& s, const fs::path& base) {
         jc["type"] = enumName(kColliderShapeNames, c.shape);
         jc["attach"] = enumName(kColliderAttachNames, c.attach);
         if (c.attach == ColliderAttach::Own) jc["motion"] = motionJson(c.motion);
+        if (c.attach == ColliderAttach::Deforming) jc["sequence"] = relPath(c.sequence, base);
         cols.push_back(jc);
     }
     if (!cols.empty()) j["colliders"] = cols;

@@ -231,3 +231,69 @@ TEST(SceneFile, UpAxisSetsGravitysDefaultUnlessGravityIsGiven) {
     const std::string m = messageOf(R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"up_axis":"z"})");
     EXPECT_NE(m.find("up_axis: must be +Y, +Z, +X, -X, -Y or -Z, got \"z\""), std::string::npos) << m;
 }
+
+TEST(SceneFile, DeformingCollidersNeedASequenceAndOnlyTheyHaveOne) {
+    const std::string head = R"({"hairsr_scene":1,"groom":{"file":"g.hair"},"colliders":[)";
+    const SceneDesc s = parseScene(
+        head + R"({"type":"mesh","name":"body","mesh":"body_rest.obj","attach":"deforming","sequence":"body/body.####.obj"}]})",
+        "/s/a.json");
+    ASSERT_EQ(s.colliders.size(), 1u);
+    EXPECT_EQ(s.colliders[0].attach, ColliderAttach::Deforming);
+    EXPECT_EQ(s.colliders[0].sequence, fs::path("/s/body/body.####.obj"));
+    EXPECT_TRUE(s.colliderTransform(s.colliders[0], 7).translation == Vec3d());
+    // Round trip keeps the pattern, relative to the scene.
+    EXPECT_NE(sceneToJson(s, "/s").find("\"sequence\": \"body/body.####.obj\""), std::string::npos);
+    EXPECT_EQ(parseScene(sceneToJson(s, "/s"), "/s/a.json").colliders[0].sequence, s.colliders[0].sequence);
+
+    std::string m = messageOf(head + R"({"type":"mesh","mesh":"b.obj","attach":"deforming"}]})");
+    EXPECT_NE(m.find("colliders[0].sequence: missing"), std::string::npos) << m;
+    m = messageOf(head + R"({"type":"mesh","mesh":"b.obj","attach":"static","sequence":"b.##.obj"}]})");
+    EXPECT_NE(m.find("colliders[0].sequence: only a collider with \"attach\": \"deforming\""), std::string::npos) << m;
+    m = messageOf(head + R"({"type":"mesh","mesh":"b.obj","sequence":"b.##.obj"}]})");  // attach defaults to head
+    EXPECT_NE(m.find("colliders[0].sequence"), std::string::npos) << m;
+    m = messageOf(head + R"({"type":"sphere","center":[0,0,0],"radius":1,"attach":"deforming","sequence":"b.#.obj"}]})");
+    EXPECT_NE(m.find("colliders[0].attach: \"deforming\" needs \"type\": \"mesh\""), std::string::npos) << m;
+    for (const char* bad : {"body.obj", "b#.##.obj", "\"\""}) {
+        const std::string v = bad[0] == '"' ? std::string(bad) : "\"" + std::string(bad) + "\"";
+        m = messageOf(head + R"({"type":"mesh","mesh":"b.obj","attach":"deforming","sequence":)" + v + "}]}");
+        EXPECT_NE(m.find("colliders[0].sequence"), std::string::npos) << bad << ": " << m;
+    }
+    m = messageOf(head + R"({"type":"mesh","mesh":"b.obj","attach":"deforming","sequence":7}]})");
+    EXPECT_NE(m.find("colliders[0].sequence"), std::string::npos) << m;
+}
+
+TEST(SceneFile, SequenceFramesArePaddedToTheRunOfHashes) {
+    EXPECT_EQ(sequenceFramePath("/a/body.####.obj", 7), fs::path("/a/body.0007.obj"));
+    EXPECT_EQ(sequenceFramePath("/a/body_#.obj", 12), fs::path("/a/body_12.obj"));
+    EXPECT_EQ(sequenceFramePath("/a/##/b.###.obj", 3), fs::path("/a/##/b.003.obj"));  // only the file name
+    EXPECT_EQ(sequenceFramePath("b.####.obj", -7), fs::path("b.-007.obj"));
+}
+
+TEST(SceneFile, MissingSequenceFramesAreListedInOneError) {
+    const fs::path dir = fs::temp_directory_path() / ("hairsr_scene_seq_" + std::to_string(::getpid()));
+    fs::create_directories(dir / "body");
+    const char* tet = "v 0 0 0\nv 100 0 0\nv 0 100 0\nv 0 0 100\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    std::ofstream(dir / "rest.obj") << tet;
+    for (int f : {1, 2, 4}) std::ofstream(sequenceFramePath(dir / "body/b.##.obj", f)) << tet;
+    const SceneDesc s = parseScene(
+        R"({"hairsr_scene":1,"groom":{"file":"g.obj"},"frames":{"start":1,"end":9},"colliders":[
+            {"type":"mesh","mesh":"rest.obj","unit_scale":0.01,"attach":"deforming","sequence":"body/b.##.obj"}]})",
+        dir / "scene.json");
+    EXPECT_NO_THROW(checkColliderSequences(s, 1, 2));
+    try {
+        checkColliderSequences(s, 1, 9);
+        ADD_FAILURE() << "no error for missing frames";
+    } catch (const IoError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("colliders[0].sequence"), std::string::npos) << m;
+        EXPECT_NE(m.find("6 of frames 1-9 missing"), std::string::npos) << m;
+        EXPECT_NE(m.find("b.03.obj"), std::string::npos) << m;
+        EXPECT_EQ(m.find("b.04.obj"), std::string::npos) << m;
+        EXPECT_NE(m.find("..."), std::string::npos) << m;  // more than the first few
+    }
+    // A frame is read in the collider's units, scaled into scene units.
+    const TriMesh m = readColliderFrame(s, 0, 4);
+    EXPECT_FLOAT_EQ(m.bounds().size().x, 1.0f);
+    EXPECT_THROW(readColliderFrame(s, 0, 5), IoError);
+    fs::remove_all(dir);
+}
