@@ -108,8 +108,22 @@ def scalp(nt=10, nphi=14):
     return verts, tris
 
 
+def resample(path, samples):
+    """`samples` points evenly spaced along the polyline `path`."""
+    seg = [math.dist(path[i], path[i + 1]) for i in range(len(path) - 1)]
+    total, out, i, acc = sum(seg), [], 0, 0.0
+    for k in range(samples):
+        s = total * k / (samples - 1)
+        while i < len(seg) - 1 and acc + seg[i] < s:
+            acc += seg[i]
+            i += 1
+        t = 0.0 if seg[i] == 0 else min(1.0, (s - acc) / seg[i])
+        out.append([path[i][c] + (path[i + 1][c] - path[i][c]) * t for c in range(3)])
+    return out
+
+
 def guides(nx, ny, samples=16):
-    """Guide strands: out of the scalp along its normal for 1.5 cm, then straight down."""
+    """Guide strands: out of the scalp along its normal, out over the head's silhouette, down."""
     t0, t1, p0, p1 = math.radians(32), math.radians(98), math.radians(205), math.radians(335)
     strands = []
     for i in range(ny):
@@ -118,13 +132,16 @@ def guides(nx, ny, samples=16):
             ph = p0 + (p1 - p0) * (j + 0.5) / nx
             root = head_point(th, ph)
             nrm = [c / HEAD_RADIUS for c in root]
-            out = [root[k] + 1.5 * nrm[k] for k in range(3)]
-            pts = [root, out]
-            rest = (HAIR_LENGTH - 1.5) / (samples - 2)
-            for k in range(samples - 2):
-                p = pts[-1]
-                pts.append([p[0], p[1] - rest, p[2]])
-            strands.append(pts)
+            out = [root[k] + 1.0 * nrm[k] for k in range(3)]
+            path = [root, out]
+            rho = math.hypot(out[0], out[2])
+            if rho < HEAD_RADIUS + 1.0:  # clear the head before hanging down
+                f = (HEAD_RADIUS + 1.0) / rho
+                path.append([out[0] * f, out[1], out[2] * f])
+            used = sum(math.dist(path[k], path[k + 1]) for k in range(len(path) - 1))
+            end = path[-1]
+            path.append([end[0], end[1] - (HAIR_LENGTH - used), end[2]])
+            strands.append(resample(path, samples))
     return strands
 
 

@@ -7,6 +7,7 @@
 #include "core/render/strand_preview.h"
 #include "io/alembic/curve_cache.h"
 #include "io/image/png.h"
+#include "io/scene/scene_data.h"
 
 namespace hairsr::cli {
 
@@ -38,7 +39,9 @@ void writePreview(const std::filesystem::path& cache, const std::filesystem::pat
         const int frame = reader.info().firstFrame + s;
         std::vector<TriMesh> posedMeshes;
         for (size_t c = 0; c < desc.colliders.size(); ++c)
-            if (desc.colliders[c].shape == ColliderShape::Mesh && c < scene.colliderMeshes.size())
+            if (desc.colliders[c].attach == ColliderAttach::Deforming)
+                posedMeshes.push_back(readColliderFrame(desc, c, frame));  // that frame's mesh, world
+            else if (desc.colliders[c].shape == ColliderShape::Mesh && c < scene.colliderMeshes.size())
                 posedMeshes.push_back(posed(scene.colliderMeshes[c], desc.colliderTransform(desc.colliders[c], frame)));
         std::vector<const TriMesh*> ptrs;
         for (const TriMesh& m : posedMeshes) ptrs.push_back(&m);
