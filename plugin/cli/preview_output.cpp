@@ -7,6 +7,7 @@
 #include "core/render/strand_preview.h"
 #include "io/alembic/curve_cache.h"
 #include "io/image/png.h"
+#include "io/scene/scene_data.h"
 
 namespace hairsr::cli {
 
@@ -64,7 +65,9 @@ void writePreview(const std::filesystem::path& cache, const std::filesystem::pat
         const int frame = reader.info().firstFrame + s;
         std::vector<TriMesh> posedMeshes;
         for (size_t c = 0; c < desc.colliders.size(); ++c)
-            if (!rest[c].vertices.empty())
+            if (desc.colliders[c].attach == ColliderAttach::Deforming)
+                posedMeshes.push_back(readColliderFrame(desc, c, frame));  // that frame's mesh, world
+            else if (!rest[c].vertices.empty())
                 posedMeshes.push_back(posed(rest[c], desc.colliderTransform(desc.colliders[c], frame)));
         std::vector<const TriMesh*> ptrs;
         for (const TriMesh& m : posedMeshes) ptrs.push_back(&m);
