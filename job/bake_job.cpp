@@ -24,6 +24,7 @@
 #include "io/scene/scene_data.h"
 #include "job/frame_writer.h"
 #include "job/guide_frames.h"
+#include "job/setup_cache.h"
 
 namespace hairsr {
 
@@ -113,8 +114,18 @@ BakeJob::BakeJob(const SceneDesc& scene, const BakePlan& plan, Progress* progres
     m.setup.loadMs = msSince(t0);
 
     t0 = std::chrono::steady_clock::now();
-    m.colliders = buildColliders(m.data.desc, m.data.colliderMeshes, progress,
-                                 hairSegmentScale(m.data.groom));
+    if (plan.setupCache.empty()) {
+        m.colliders = buildColliders(m.data.desc, m.data.colliderMeshes, progress, hairSegmentScale(m.data.groom));
+    } else {
+        SetupCacheReport rep;
+        m.colliders = buildCollidersWithSetupCache(m.data, plan.setupCache, progress, &rep);
+        m.setup.setupCache = true;
+        m.setup.levelSetsLoaded = rep.loaded;
+        m.setup.levelSetsBuilt = rep.built;
+        m.setup.setupCacheWritten = rep.written;
+        m.setup.setupCacheReadMs = rep.readMs;
+        m.setup.setupCacheWriteMs = rep.writeMs;
+    }
     m.setup.collidersMs = msSince(t0);
     // A groom made elsewhere: say what the bake would otherwise handle silently.
     if (progress)

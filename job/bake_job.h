@@ -61,6 +61,12 @@ public:
 /// Times (ms) and counters of the set-up.
 struct BakeSetupStats {
     double loadMs = 0, collidersMs = 0, groomMs = 0, modelMs = 0;
+    /// With a set-up cache (BakePlan::setupCache): mesh level sets read from it and built,
+    /// whether the file was written, and the time reading and writing it (inside collidersMs).
+    bool setupCache = false;
+    int levelSetsLoaded = 0, levelSetsBuilt = 0;
+    bool setupCacheWritten = false;
+    double setupCacheReadMs = 0, setupCacheWriteMs = 0;
 };
 
 /// What the post-process could not meet on one frame: lengths and collisions were not both

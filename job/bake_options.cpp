@@ -115,6 +115,15 @@ BakePlan planBake(const SceneDesc& scene, const BakeOptions& o) {
         p.guides = GuideSource::Cache;
         p.guideCache = cache;
     }
+    if (!o.setupCache.empty()) {
+        std::error_code ec;
+        if (fs::is_directory(o.setupCache, ec))
+            throw UsageError("--setup-cache " + o.setupCache.string() + ": is a folder; name a file (.vdb)");
+        const fs::path parent = o.setupCache.parent_path().empty() ? fs::path(".") : o.setupCache.parent_path();
+        if (!fs::is_directory(parent, ec))
+            throw UsageError("--setup-cache " + o.setupCache.string() + ": its folder does not exist");
+        p.setupCache = fs::absolute(o.setupCache).lexically_normal();
+    }
     const FrameRange sceneRange{scene.frameStart, scene.frameEnd};
     const std::string where = scene.file.empty() ? std::string("the scene") : scene.file.string();
     if (p.guides == GuideSource::Cache) {
@@ -155,6 +164,7 @@ void checkOutputPath(const SceneDesc& scene, const fs::path& out, const BakePlan
     if (plan) {
         inputs.emplace_back("the guide cache", plan->guideCache);
         inputs.emplace_back("the model", plan->model);
+        inputs.emplace_back("the set-up cache", plan->setupCache);
     }
     for (const auto& [key, path] : inputs)
         if (sameFile(out, path))

@@ -46,6 +46,9 @@ struct BakeOptions {
     /// Write the simulated guides themselves instead of dense hair (hairsr sim --guides: the
     /// guide cache a farm's chunks share). Needs simulated guides.
     bool guidesOnly = false;
+    /// The set-up cache file (hairsr-bake --setup-cache, job/setup_cache.h): mesh level sets
+    /// are read from it when it matches the scene, else built and written to it. Empty: none.
+    std::filesystem::path setupCache;
 };
 
 /// The options resolved against one scene: nothing left to default.
@@ -57,6 +60,7 @@ struct BakePlan {
     GuideSource guides = GuideSource::Simulate;  ///< Simulate for Method::Sim
     std::filesystem::path guideCache;    ///< GuideSource::Cache: the file
     bool guidesOnly = false;             ///< BakeOptions::guidesOnly
+    std::filesystem::path setupCache;    ///< BakeOptions::setupCache, absolute (empty: none)
 };
 
 /// Resolves `options` against `scene`: the method, the model file (found, not yet loaded), the
@@ -81,7 +85,7 @@ std::filesystem::path resolveModel(const std::filesystem::path& requested, const
 
 /// Checks an output cache path before any work: `.abc` extension, an existing folder, not a
 /// folder itself, and not one of the scene's inputs (groom, scalp, colliders, guide cache,
-/// model, the scene file). UsageError naming the path otherwise.
+/// model, the scene file, the set-up cache). UsageError naming the path otherwise.
 void checkOutputPath(const SceneDesc& scene, const std::filesystem::path& output, const BakePlan* plan = nullptr);
 
 }  // namespace hairsr

@@ -2,6 +2,7 @@
 // OpenVDB leaf: mesh -> signed distance grid with a filled interior, trilinear queries.
 #include "core/collide/mesh_level_set.h"
 
+#include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
 #include <openvdb/tools/ChangeBackground.h>
 #include <openvdb/tools/MeshToVolume.h>
@@ -133,6 +134,11 @@ public:
     }
 
     Box3d restBounds() const override { return mBounds; }
+
+    /// A new grid sharing this one's tree (its name and metadata are its own).
+    openvdb::FloatGrid::Ptr shallowCopy() const { return mGrid->copy(); }
+    const Vec3d& origin() const { return mOrigin; }
+    double voxel() const { return mVoxel; }
 
 protected:
     double restSignedDistance(const Vec3d& pw, Vec3d* normal) const override {
@@ -338,6 +344,112 @@ std::unique_ptr<Collider> makeMeshCollider(const TriMesh& mesh, double voxelSize
     MeshColliderOptions o;
     o.voxelSize = voxelSize;
     return makeMeshCollider(mesh, o, progress);
+}
+
+// ---- level sets in .vdb files ----------------------------------------------------------------
+
+namespace {
+
+/// Bump when makeMeshCollider builds different values from the same mesh and options.
+constexpr int kLevelSetRules = 1;
+constexpr const char* kMetaPrefix = "hairsr:";
+
+}  // namespace
+
+std::string meshLevelSetVersion() {
+    return std::string("openvdb ") + openvdb::getLibraryVersionString() + ", level set " +
+           std::to_string(kLevelSetRules);
+}
+
+bool isMeshLevelSet(const Collider& c) { return dynamic_cast<const MeshLevelSetCollider*>(&c) != nullptr; }
+
+void writeMeshLevelSets(const std::filesystem::path& path, const std::vector<LevelSetToWrite>& sets,
+                        const LevelSetKey& fileKey) {
+    std::call_once(gVdbInit, [] { openvdb::initialize(); });
+    openvdb::GridCPtrVec grids;
+    for (const LevelSetToWrite& s : sets) {
+        const auto* c = s.collider ? dynamic_cast<const MeshLevelSetCollider*>(s.collider) : nullptr;
+        if (!c) throw ValueError(path.string() + ": level set '" + s.name + "' is not a mesh level set");
+        // A shallow copy shares the tree; name and metadata are the copy's own.
+        openvdb::FloatGrid::Ptr g = c->shallowCopy();
+        g->clearMetadata();
+        g->setName(s.name);
+        g->setGridClass(openvdb::GRID_LEVEL_SET);
+        const Box3d b = c->restBounds();
+        g->insertMeta("hairsr.origin", openvdb::Vec3DMetadata(openvdb::Vec3d(c->origin().x, c->origin().y, c->origin().z)));
+        g->insertMeta("hairsr.voxel", openvdb::DoubleMetadata(c->voxel()));
+        g->insertMeta("hairsr.bounds_min", openvdb::Vec3DMetadata(openvdb::Vec3d(b.min.x, b.min.y, b.min.z)));
+        g->insertMeta("hairsr.bounds_max", openvdb::Vec3DMetadata(openvdb::Vec3d(b.max.x, b.max.y, b.max.z)));
+        for (const auto& [k, v] : s.key) g->insertMeta(kMetaPrefix + k, openvdb::StringMetadata(v));
+        grids.push_back(g);
+    }
+    openvdb::MetaMap meta;
+    for (const auto& [k, v] : fileKey) meta.insertMeta(kMetaPrefix + k, openvdb::StringMetadata(v));
+    try {
+        openvdb::io::File file(path.string());
+        file.write(grids, meta);
+        file.close();
+    } catch (const openvdb::Exception& e) {
+        throw IoError(path.string() + ": cannot write the level sets: " + e.what());
+    }
+}
+
+std::vector<StoredLevelSet> readMeshLevelSets(const std::filesystem::path& path, LevelSetKey* fileKey) {
+    std::call_once(gVdbInit, [] { openvdb::initialize(); });
+    const std::string where = path.string();
+    openvdb::GridPtrVecPtr grids;
+    openvdb::MetaMap::Ptr meta;
+    {
+        std::error_code ec;
+        if (!std::filesystem::is_regular_file(path, ec)) throw IoError(where + ": no such file");
+    }
+    try {
+        openvdb::io::File file(where);
+        file.open(false);  // read it all now: no memory map of a file another run may replace
+        grids = file.getGrids();
+        meta = file.getMetadata();
+        file.close();
+    } catch (const openvdb::IoError& e) {
+        throw FormatError(where + ": not a readable OpenVDB file: " + e.what());
+    } catch (const openvdb::Exception& e) {
+        throw FormatError(where + ": not a readable OpenVDB file: " + e.what());
+    }
+    auto strings = [](const openvdb::MetaMap& m) {
+        LevelSetKey k;
+        const std::string prefix = kMetaPrefix;
+        for (auto it = m.beginMeta(); it != m.endMeta(); ++it)
+            if (it->first.compare(0, prefix.size(), prefix) == 0 && it->second &&
+                it->second->typeName() == openvdb::StringMetadata::staticTypeName())
+                k[it->first.substr(prefix.size())] = it->second->str();
+        return k;
+    };
+    if (fileKey) *fileKey = meta ? strings(*meta) : LevelSetKey{};
+    std::vector<StoredLevelSet> out;
+    if (!grids) return out;
+    for (const openvdb::GridBase::Ptr& base : *grids) {
+        auto g = openvdb::gridPtrCast<openvdb::FloatGrid>(base);
+        const std::string name = base ? base->getName() : std::string();
+        const std::string w = where + ": grid '" + name + "'";
+        if (!g) throw FormatError(w + ": not a float grid");
+        auto origin = g->getMetadata<openvdb::Vec3DMetadata>("hairsr.origin");
+        auto voxel = g->getMetadata<openvdb::DoubleMetadata>("hairsr.voxel");
+        auto bmin = g->getMetadata<openvdb::Vec3DMetadata>("hairsr.bounds_min");
+        auto bmax = g->getMetadata<openvdb::Vec3DMetadata>("hairsr.bounds_max");
+        if (!origin || !voxel || !bmin || !bmax)
+            throw FormatError(w + ": no hairsr level-set metadata (origin, voxel, bounds): not written by hairsr");
+        if (!(std::isfinite(voxel->value()) && voxel->value() > 0))
+            throw FormatError(w + ": voxel size " + std::to_string(voxel->value()) + " must be > 0");
+        const openvdb::Vec3d o = origin->value(), lo = bmin->value(), hi = bmax->value();
+        Box3d bounds;
+        bounds.min = Vec3d(lo.x(), lo.y(), lo.z());
+        bounds.max = Vec3d(hi.x(), hi.y(), hi.z());
+        StoredLevelSet s;
+        s.name = name;
+        s.key = strings(*g);
+        s.collider = std::make_unique<MeshLevelSetCollider>(g, Vec3d(o.x(), o.y(), o.z()), voxel->value(), bounds);
+        out.push_back(std::move(s));
+    }
+    return out;
 }
 
 }  // namespace hairsr

@@ -19,7 +19,11 @@
 // (capOpenBorders). An open sheet still encloses no volume after that and is rejected.
 #pragma once
 
+#include <filesystem>
+#include <map>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "core/base/progress.h"
 #include "core/base/tri_mesh.h"
@@ -52,5 +56,46 @@ std::unique_ptr<Collider> makeMeshCollider(const TriMesh& mesh, const MeshCollid
 /// Same with default options and the given voxel size in scene units.
 std::unique_ptr<Collider> makeMeshCollider(const TriMesh& mesh, double voxelSize,
                                            Progress* progress = nullptr);
+
+/// What makeMeshCollider's grids depend on besides the mesh and the options: the OpenVDB
+/// version and this file's build rules ("openvdb 10.0.1, level set 1"). A stored level set is
+/// reused only by a build with the same string.
+std::string meshLevelSetVersion();
+
+/// True when `collider` is a mesh level set (made by makeMeshCollider or read back by
+/// readMeshLevelSets).
+bool isMeshLevelSet(const Collider& collider);
+
+/// String fields stored with a level set in a file (what it was built from, for the caller
+/// to compare).
+using LevelSetKey = std::map<std::string, std::string>;
+
+/// One level set to write.
+struct LevelSetToWrite {
+    std::string name;            ///< the grid's name in the file
+    LevelSetKey key;             ///< stored as string metadata of the grid
+    const Collider* collider = nullptr;  ///< isMeshLevelSet
+};
+
+/// One level set read back: the collider answers every query bit for bit as the one written
+/// (same grid values, origin, voxel size, bounds); its name and transform are not stored.
+struct StoredLevelSet {
+    std::string name;
+    LevelSetKey key;
+    std::unique_ptr<Collider> collider;
+};
+
+/// Writes `sets` to an OpenVDB .vdb file at `path` (one float grid per set, lossless, with the
+/// grid's rest-frame origin, voxel size and bounds as metadata; `fileKey` as the file's
+/// metadata), replacing what is there: write to an AtomicFile's temporary path. Throws
+/// ValueError for a collider that is not a mesh level set, IoError when the file cannot be
+/// written.
+void writeMeshLevelSets(const std::filesystem::path& path, const std::vector<LevelSetToWrite>& sets,
+                        const LevelSetKey& fileKey = {});
+
+/// Reads every level set of a file written by writeMeshLevelSets, in file order; `fileKey`
+/// (may be null) receives the file's metadata. Throws IoError when the file cannot be opened,
+/// FormatError naming the file (and grid) when it is not such a file.
+std::vector<StoredLevelSet> readMeshLevelSets(const std::filesystem::path& path, LevelSetKey* fileKey = nullptr);
 
 }  // namespace hairsr

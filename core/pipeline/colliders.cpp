@@ -31,8 +31,13 @@ double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene, double hair
     return std::max(voxel, margin * 0.5);
 }
 
+double meshColliderVoxelSize(const SceneDesc& scene, size_t index, const TriMesh& mesh, double hairScale) {
+    const double v = index < scene.colliders.size() ? scene.colliders[index].voxelSize : 0;
+    return v > 0 ? v : defaultVoxelSize(mesh, scene, hairScale);
+}
+
 ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& meshes,
-                           Progress* progress, double hairScale) {
+                           Progress* progress, double hairScale, const MeshLevelSetMaker& makeLevelSet) {
     ColliderSet set;
     for (size_t i = 0; i < scene.colliders.size(); ++i) {
         checkCancelled(progress);
@@ -46,9 +51,9 @@ ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& m
             case ColliderShape::Mesh: {
                 if (i >= meshes.size() || meshes[i].triangleCount() == 0)
                     throw ValueError("its mesh is empty");
-                col = makeMeshCollider(meshes[i],
-                                       c.voxelSize > 0 ? c.voxelSize : defaultVoxelSize(meshes[i], scene, hairScale),
-                                       progress);
+                const double voxel = meshColliderVoxelSize(scene, i, meshes[i], hairScale);
+                col = makeLevelSet ? makeLevelSet(i, meshes[i], voxel, progress)
+                                   : makeMeshCollider(meshes[i], voxel, progress);
                 break;
             }
             }

@@ -3,6 +3,8 @@
 // per frame.
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <vector>
 
 #include "core/base/progress.h"
@@ -23,11 +25,22 @@ double hairSegmentScale(const StrandSet& groom);
 /// (bounds the level set's size); at least the scene's collision margin / 2.
 double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene, double hairScale = 0);
 
+/// The voxel size (scene units) of mesh collider `index`: its "voxel_size", else
+/// defaultVoxelSize(mesh, scene, hairScale).
+double meshColliderVoxelSize(const SceneDesc& scene, size_t index, const TriMesh& mesh, double hairScale = 0);
+
+/// Makes the level set of mesh collider `index` of the scene from its mesh at `voxelSize`
+/// (scene units); the default is makeMeshCollider (core/collide/mesh_level_set.h). A set-up
+/// cache (job/setup_cache.h) gives one that reads stored level sets.
+using MeshLevelSetMaker = std::function<std::unique_ptr<Collider>(size_t index, const TriMesh& mesh,
+                                                                  double voxelSize, Progress* progress)>;
+
 /// One collider per scene collider, in order. `meshes` is aligned with scene.colliders; a mesh
-/// collider uses its "voxel_size" or defaultVoxelSize(mesh, scene, hairScale). Throws
+/// collider uses meshColliderVoxelSize() and `makeLevelSet` (empty: makeMeshCollider). Throws
 /// ValueError for a degenerate collider, naming it.
 ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& meshes,
-                           Progress* progress = nullptr, double hairScale = 0);
+                           Progress* progress = nullptr, double hairScale = 0,
+                           const MeshLevelSetMaker& makeLevelSet = {});
 
 /// Transforms of every collider at `frame`.
 std::vector<RigidTransform> colliderTransforms(const SceneDesc& scene, double frame);

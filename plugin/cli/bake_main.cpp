@@ -20,14 +20,18 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", "hairsr-bake 0.1.0");
     GlobalOptions g;
     BakeRequest rq;
-    std::string out, model, preview, guides;
-    bool stats = false;
+    std::string out, model, preview, guides, setupCache;
+    bool stats = false, setupOnly = false;
     app.add_option("SCENE", rq.scene, "scene .json")->required();
     app.add_option("-o,--output", out, "output cache .abc (default: the scene's output)");
     addFramesOption(app, rq.options.frames, "frames A-B (inclusive) or A (default: the scene's range)");
     addMethodOption(app, rq.options.method, "how dense strands are made (default: the scene's upres.method, sr)");
     app.add_option("--model", model, "SR model file, or 'default' for the shipped one (default: the scene's, else the shipped)");
     app.add_option("--guides", guides, "guide cache to read instead of simulating the guides (default: the scene's guides.cache); farm chunks of a shot share one");
+    app.add_option("--setup-cache", setupCache,
+                   "set-up cache file (.vdb): the mesh colliders' level sets are read from it when it matches the "
+                   "scene, else built and written to it (a farm shot's chunks share one; docs/cli.md)");
+    app.add_flag("--setup-only", setupOnly, "only build (or check) the --setup-cache file: no frames, no output cache");
     app.add_option("--preview", preview, "also write a PNG of a few frames of the dense hair");
     addCacheFormatOption(app, rq.format);
     app.add_flag("--dry-run", rq.dryRun, "check the scene and set everything up, write nothing");
@@ -46,11 +50,22 @@ int main(int argc, char** argv) {
     rq.output = out;
     rq.options.model = model;
     rq.options.guideCache = guides;
+    rq.options.setupCache = setupCache;
     rq.options.threads = g.threads;
     rq.preview = preview;
     CliProgress progress(parseProgressMode(g.progress), g.quiet);
     progress.installSignalHandlers();
     try {
+        if (setupOnly) {
+            const SetupCacheReport rep = runSetupOnly(rq, progress);
+            progress.info("hairsr-bake: set-up cache " + rep.file.string() + ": " +
+                          (rep.meshColliders == 0 ? std::string("the scene has no mesh collider; nothing to cache")
+                                                  : std::to_string(rep.loaded) + " level set(s) reused, " +
+                                                        std::to_string(rep.built) + " built" +
+                                                        (rep.written ? ", file written" : "")));
+            progress.finish(true, rep.written || rep.loaded ? rep.file.string() : "");
+            return 0;
+        }
         BakeOutcome r = runBakeRequest(rq, progress);
         if (!rq.dryRun)
             progress.info("hairsr-bake: wrote " + r.output.string() + ": " + std::to_string(r.stats.frames) +

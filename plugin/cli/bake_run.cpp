@@ -41,6 +41,12 @@ BakeOutcome runBakeRequest(const BakeRequest& rq, CliProgress& progress) {
     StatsTable& t = r.table;
     t.add("load", su.loadMs, "ms");
     t.add("colliders", su.collidersMs, "ms");
+    if (su.setupCache) {
+        t.add("  level sets from the set-up cache", su.levelSetsLoaded, "");
+        t.add("  level sets built", su.levelSetsBuilt, "");
+        t.add("  set-up cache read", su.setupCacheReadMs, "ms");
+        if (su.setupCacheWritten) t.add("  set-up cache written", su.setupCacheWriteMs, "ms");
+    }
     if (usesGuides(plan.method)) t.add("scalp+guides", su.groomMs, "ms");
     if (plan.method == Method::Sr && !plan.guidesOnly) t.add("model", su.modelMs, "ms");
     if (const GroomSetup* gs = job.groom()) {
@@ -127,6 +133,20 @@ BakeOutcome runBakeRequest(const BakeRequest& rq, CliProgress& progress) {
     t.add("threads", plan.threads, "");
     t.add("peak RSS", peakRssMb(), "MiB");
     return r;
+}
+
+SetupCacheReport runSetupOnly(const BakeRequest& rq, CliProgress& progress) {
+    if (rq.options.setupCache.empty()) throw UsageError("--setup-only needs --setup-cache FILE");
+    const SceneDesc desc = loadScene(rq.scene);
+    const BakePlan plan = planBake(desc, rq.options);
+    Stopwatch sw;
+    const SceneData data = loadSceneData(desc, &progress);
+    progress.stageDone("load", sw.ms() / 1000);
+    sw.restart();
+    SetupCacheReport rep;
+    buildCollidersWithSetupCache(data, plan.setupCache, &progress, &rep);
+    progress.stageDone("colliders", sw.ms() / 1000);
+    return rep;
 }
 
 void printBakeStats(const BakeOutcome& r, const char* title) {

@@ -10,6 +10,7 @@
 
 #include "io/alembic/curve_cache.h"
 #include "job/bake_job.h"
+#include "job/setup_cache.h"
 #include "plugin/cli/cli_progress.h"
 #include "plugin/cli/cli_util.h"
 
@@ -41,6 +42,11 @@ struct BakeOutcome {
 /// Runs `request`. Throws UsageError (options against the scene, the output path: exit 2) before
 /// any set-up, the job's typed errors after it, Cancelled.
 BakeOutcome runBakeRequest(const BakeRequest& request, CliProgress& progress);
+
+/// hairsr-bake --setup-only: loads the scene's data and builds or reads its mesh level sets
+/// through the set-up cache (job/setup_cache.h), writing the file when anything was built; no
+/// frames. UsageError without a setup cache.
+SetupCacheReport runSetupOnly(const BakeRequest& request, CliProgress& progress);
 
 /// Prints the --stats table and the stages that ran and were skipped to stderr.
 void printBakeStats(const BakeOutcome& outcome, const char* title);

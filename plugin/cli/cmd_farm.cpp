@@ -150,24 +150,37 @@ int submitBody(const SubmitArgs& a, CliProgress& progress) {
     rq.slurm.account = a.account;
     rq.slurm.time = a.time;
     rq.slurm.mem = a.mem;
+    for (const std::string& arg : a.sbatchArgs)
+        if (arg.empty())
+            throw UsageError("--sbatch-arg: an empty value is not an sbatch argument (write --sbatch-arg=--qos=low)");
     rq.slurm.sbatchArgs = a.sbatchArgs;
     rq.slurm.envScript = a.envScript;
     const Plan plan = buildPlan(rq);
 
     if (a.dryRun) {
-        if (a.json) std::fputs(planToJson(plan).c_str(), stdout);
-        else std::fputs(describePlan(plan).c_str(), stdout);
-        if (plan.backend == Backend::Slurm && !a.json)
-            for (const Shot& s : plan.shots) {
+        // The sbatch command of every stage, as the argument vector submit would run (each
+        // element one argv word) and, in text, quoted for a POSIX shell.
+        nlohmann::json sbatch = nlohmann::json::array();
+        if (plan.backend == Backend::Slurm)
+            for (const Shot& s : plan.shots)
                 for (const Stage& st : s.stages) {
                     std::vector<int> all;
                     for (const Step& x : st.steps) all.push_back(x.index);
                     std::vector<std::string> deps;
-                    if (!st.after.empty()) deps.push_back("<job of " + st.after.front() + ">");
-                    std::printf("  sbatch (%s %s): %s\n", s.name.c_str(), st.name.c_str(),
-                                commandLine(sbatchCommand(plan, s, st, all, deps)).c_str());
+                    for (const std::string& after : st.after) deps.push_back("<job of " + after + ">");
+                    sbatch.push_back({{"shot", s.name}, {"stage", st.name}, {"argv", sbatchCommand(plan, s, st, all, deps)}});
                 }
-            }
+        if (a.json) {
+            nlohmann::json j = nlohmann::json::parse(planToJson(plan));
+            if (plan.backend == Backend::Slurm) j["sbatch"] = sbatch;
+            std::printf("%s\n", j.dump(2).c_str());
+        } else {
+            std::fputs(describePlan(plan).c_str(), stdout);
+            for (const nlohmann::json& x : sbatch)
+                std::printf("  sbatch (%s %s): %s\n", x["shot"].get<std::string>().c_str(),
+                            x["stage"].get<std::string>().c_str(),
+                            commandLine(x["argv"].get<std::vector<std::string>>()).c_str());
+        }
         progress.finish(true, "");
         return 0;
     }
@@ -238,9 +251,9 @@ int runStatus(const JobArgs& a, const GlobalOptions& g) {
     for (const ShotStatus& ss : js.shots) {
         std::printf("shot %s: ", ss.shot->name.c_str());
         std::string parts;
-        for (const char* stage : {"guides", "chunk", "merge"}) {
-            const std::string s = stageSummary(ss, stage);
-            if (!s.empty()) parts += (parts.empty() ? "" : "; ") + std::string(stage == std::string("chunk") ? "chunks" : stage) + " " + s;
+        for (const Stage& stage : ss.shot->stages) {
+            const std::string s = stageSummary(ss, stage.name);
+            if (!s.empty()) parts += (parts.empty() ? "" : "; ") + (stage.name == "chunk" ? std::string("chunks") : stage.name) + " " + s;
         }
         std::printf("%s%s\n", parts.c_str(), ss.merged ? (" -> " + ss.shot->output.string()).c_str() : "");
         for (const StepStatus& st : ss.steps) {
@@ -343,7 +356,8 @@ void registerFarm(CLI::App& app, GlobalOptions& g) {
     submit->add_option("--threads-per-task", s->threadsPerTask,
                        "threads of each step: sbatch --cpus-per-task and the tools' --threads (default 1 on Slurm, cores / -j locally)")
         ->check(CLI::NonNegativeNumber);
-    submit->add_option("--sbatch-arg", s->sbatchArgs, "one more sbatch argument, one word (repeat it; write --sbatch-arg=--qos=low)")
+    submit->add_option("--sbatch-arg", s->sbatchArgs, "one more sbatch argument, passed as one word exactly as given (repeat it; write --sbatch-arg=VALUE, "
+                       "e.g. --sbatch-arg=--qos=low, for a value that starts with '-')")
         ->expected(1)
         ->take_all();
     submit->add_option("--env-script", s->envScript, "a shell file every job sources first (module load ...)");

@@ -246,10 +246,27 @@ Plan buildPlan(const PlanRequest& rq) {
             shot.guides = desc.guideCache;
         }
 
+        // A scene with mesh colliders: their level sets (most of a chunk's set-up) are built once
+        // per shot, beside the guides, into the shot's set-up cache that every chunk reads
+        // (hairsr-bake --setup-cache, job/setup_cache.h).
+        bool meshColliders = false;
+        for (const ColliderDesc& c : desc.colliders) meshColliders |= c.shape == ColliderShape::Mesh;
+        if (meshColliders) {
+            shot.setupCache = shot.dir / "setup.vdb";
+            Stage p;
+            p.name = "prepare";
+            Step s = makeStep("prepare", 0, shot.first, shot.last, shot.setupCache);
+            s.argv = {plan.bakeTool.string(), shot.scene.string(), "--setup-cache", shot.setupCache.string(),
+                      "--setup-only", "--threads", threads, "--progress", "json"};
+            p.steps.push_back(std::move(s));
+            shot.stages.push_back(std::move(p));
+        }
+
         Stage chunks;
         chunks.name = "chunk";
         chunks.array = true;
-        if (shot.stage("guides")) chunks.after = {"guides"};
+        if (shot.stage("guides")) chunks.after.push_back("guides");
+        if (shot.stage("prepare")) chunks.after.push_back("prepare");
         std::vector<fs::path> chunkFiles;
         int index = 0;
         for (int a = shot.first; a <= shot.last; a += plan.chunkFrames, ++index) {
@@ -257,12 +274,17 @@ Plan buildPlan(const PlanRequest& rq) {
             Step s = makeStep("chunk", index, a, b, shot.dir / "chunks" / ("chunk-" + threeDigits(index) + ".abc"));
             // Every chunk reads the shot's one guide cache (hairsr-bake --guides): its frames are
             // bit-identical to the same frames of a whole bake (tests/job, tests/plugin/farm).
+            // --stats puts the chunk's set-up and frame times in its log.
             s.argv = {plan.bakeTool.string(), shot.scene.string(), "--frames",
                       std::to_string(a) + "-" + std::to_string(b), "--guides", shot.guides.string(), "-o",
-                      s.output.string(), "--threads", threads, "--progress", "json"};
+                      s.output.string(), "--threads", threads, "--progress", "json", "--stats"};
             if (!plan.method.empty()) {
                 s.argv.push_back("--method");
                 s.argv.push_back(plan.method);
+            }
+            if (!shot.setupCache.empty()) {
+                s.argv.push_back("--setup-cache");
+                s.argv.push_back(shot.setupCache.string());
             }
             chunkFiles.push_back(s.output);
             chunks.steps.push_back(std::move(s));
@@ -309,7 +331,8 @@ std::string planToJson(const Plan& p) {
             stages.push_back({{"name", st.name}, {"after", st.after}, {"array", st.array}, {"steps", steps}});
         }
         shots.push_back({{"name", s.name}, {"scene", s.scene.string()},
-                         {"guides", s.guides.string()}, {"output", s.output.string()}, {"dir", s.dir.string()},
+                         {"guides", s.guides.string()}, {"setup_cache", s.setupCache.string()},
+                         {"output", s.output.string()}, {"dir", s.dir.string()},
                          {"frames", {s.first, s.last}}, {"stages", stages}});
     }
     json j = {{"hairsr_farm_plan", Plan::kVersion},
@@ -368,6 +391,7 @@ Plan loadPlan(const fs::path& jobDir) {
         const std::string w = "shots[" + s.name + "].";
         s.scene = r.get<std::string>(js, "scene", w);
         s.guides = r.get<std::string>(js, "guides", w);
+        if (js.contains("setup_cache")) s.setupCache = r.get<std::string>(js, "setup_cache", w);
         s.output = r.get<std::string>(js, "output", w);
         s.dir = r.get<std::string>(js, "dir", w);
         auto fr = r.get<std::vector<int>>(js, "frames", w);

@@ -5,12 +5,15 @@
 // A shot is baked as
 //   guides   one step: `hairsr sim SCENE --guides -o GUIDES.abc` (the guides' motion is
 //            sequential; left out when the scene already names a guide cache)
-//   chunk    one step per frame range: `hairsr-bake BAKESCENE --frames A-B -o CHUNK.abc`,
-//            all reading the shared guide cache; an array job on Slurm
+//   prepare  one step, beside guides: `hairsr-bake SCENE --setup-cache SETUP.vdb --setup-only`
+//            (the mesh colliders' level sets, built once per shot; left out without mesh
+//            colliders)
+//   chunk    one step per frame range: `hairsr-bake SCENE --frames A-B --guides GUIDES.abc
+//            --setup-cache SETUP.vdb -o CHUNK.abc`, all reading the shared guide cache and
+//            set-up cache; waits for guides and prepare; an array job on Slurm
 //   merge    `hairsr merge CHUNK... -o SHOT.abc --frames FIRST-LAST`
-// Each stage names the stages it waits for (`after`), so a per-shot stage such as a set-up
-// cache written once and read by every chunk slots in as one more stage that `chunk` waits
-// for, without touching the back ends.
+// Each stage names the stages it waits for (`after`); the back ends, status and resume handle
+// any stage list.
 //
 // Job folder layout (every path in plan.json is absolute; the folder must be on a filesystem
 // that every node sees at the same path):
@@ -21,7 +24,7 @@
 //                                     stdout and stderr
 //   logs/slurm/                       what Slurm itself writes for each job
 //   state/SHOT.STAGE.INDEX.json       a step's state: running/done/failed, attempts, exit
-//   shots/SHOT/                       the guide cache, the chunk caches, the bake's scene
+//   shots/SHOT/                       the guide cache, the set-up cache, the chunk caches
 #pragma once
 
 #include <filesystem>
@@ -77,6 +80,8 @@ struct Shot {
     std::string name;                    ///< [A-Za-z0-9._-], unique in a plan
     std::filesystem::path scene;         ///< the user's scene
     std::filesystem::path guides;        ///< the guide cache
+    std::filesystem::path setupCache;    ///< the shot's set-up cache (mesh level sets); empty:
+                                         ///< no mesh collider, no prepare stage
     std::filesystem::path output;        ///< the merged cache
     std::filesystem::path dir;           ///< job folder / shots / name
     int first = 0, last = 0;             ///< the shot's frames

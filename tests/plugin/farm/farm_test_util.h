@@ -60,10 +60,12 @@ inline fs::path smallGroom(const fs::path& dir, int step = 20) {
     return out;
 }
 
-/// A tiny shot: frames 1..frames of the small groom turning its head, one sphere collider.
-/// `name` is the scene's file name (folder dir/name-stem/ so shots get distinct names).
+/// A tiny shot: frames 1..frames of the small groom turning its head, one sphere collider
+/// (and, with `meshHead`, the example's head mesh as a coarse level set: the shot gets a
+/// prepare stage). `name` is the scene's file name (folder dir/name-stem/ so shots get
+/// distinct names).
 inline fs::path writeShot(const fs::path& dir, const std::string& shot, int frames, double turnDeg,
-                          const std::string& method = "interp-ftl") {
+                          const std::string& method = "interp-ftl", bool meshHead = false) {
     const fs::path groom = smallGroom(dir);
     const fs::path folder = dir / shot;
     fs::create_directories(folder);
@@ -78,7 +80,12 @@ inline fs::path writeShot(const fs::path& dir, const std::string& shot, int fram
                          << method
                          << "\"},\n"
                             " \"colliders\": [{\"type\": \"sphere\", \"center\": [0, 1.6, 0], \"radius\": 0.1, "
-                            "\"attach\": \"head\"}],\n"
+                            "\"attach\": \"head\"}"
+                         << (meshHead ? ", {\"name\": \"head\", \"type\": \"mesh\", \"mesh\": \"" +
+                                            (exampleDir() / "head.obj").string() +
+                                            "\", \"voxel_size\": 0.01, \"attach\": \"head\"}"
+                                      : std::string())
+                         << "],\n"
                             " \"head_motion\": {\"pivot\": [0, 1.5, 0], \"keys\": [{\"frame\": 1}, {\"frame\": "
                          << frames << ", \"rotation_euler_deg\": [0, " << turnDeg << ", 0]}]}}\n";
     return scene;

@@ -106,6 +106,37 @@ TEST(FarmPlan, ASceneWithItsOwnGuideCacheNeedsNoGuideStage) {
     EXPECT_EQ(s.guides, dir / "a" / "dcc_guides.abc");
 }
 
+TEST(FarmPlan, MeshCollidersGetAPrepareStageBesideTheGuidesThatEveryChunkReads) {
+    FarmDir dir("scratch_farm");
+    const fs::path a = test::writeShot(dir.path, "a", 6, 20, "interp-ftl", true);
+    const Plan p = buildPlan(request({a}, dir / "job", 3));
+    const Shot& s = p.shots[0];
+    ASSERT_EQ(s.stages.size(), 4u);
+    EXPECT_EQ(s.stages[0].name, "guides");
+    EXPECT_EQ(s.stages[1].name, "prepare");
+    EXPECT_TRUE(s.stages[1].after.empty()) << "prepare runs beside the guides";
+    EXPECT_EQ(s.stages[2].name, "chunk");
+    EXPECT_EQ(s.stages[2].after, (std::vector<std::string>{"guides", "prepare"}));
+    EXPECT_EQ(s.setupCache, s.dir / "setup.vdb");
+    const Step& prep = s.stages[1].steps.at(0);
+    EXPECT_EQ(prep.output, s.setupCache);
+    EXPECT_EQ(prep.argv, (std::vector<std::string>{test::bakeBin(), a.string(), "--setup-cache", s.setupCache.string(),
+                                                   "--setup-only", "--threads", "1", "--progress", "json"}));
+    for (const Step& c : s.stages[2].steps) {
+        const auto it = std::find(c.argv.begin(), c.argv.end(), "--setup-cache");
+        ASSERT_NE(it, c.argv.end());
+        EXPECT_EQ(*(it + 1), s.setupCache.string());
+    }
+    writeJobFolder(p);
+    EXPECT_EQ(planToJson(loadPlan(dir / "job")), planToJson(p));
+    // Without a mesh collider: no prepare stage, chunks read no set-up cache.
+    const Plan q = buildPlan(request({test::writeShot(dir.path, "b", 6, 20)}, dir / "job2", 3));
+    EXPECT_EQ(q.shots[0].stage("prepare"), nullptr);
+    EXPECT_TRUE(q.shots[0].setupCache.empty());
+    const auto& argv = q.shots[0].stage("chunk")->steps[0].argv;
+    EXPECT_EQ(std::find(argv.begin(), argv.end(), "--setup-cache"), argv.end());
+}
+
 TEST(FarmPlan, RefusesBadRequestsAndNamesTheScene) {
     FarmDir dir("scratch_farm");
     const fs::path a = test::writeShot(dir.path, "a", 4, 20);
@@ -297,6 +328,58 @@ TEST(FarmLocal, RetriesReportsTheFailedChunkResumesOnlyWhatIsMissingAndMergesExa
                        "none"});
     ASSERT_TRUE(c.status.ok()) << c.err;
     test::expectSameCache(dir / "out" / "a.abc", dir / "whole.abc", {3, 6});
+}
+
+TEST(FarmLocal, PrepareBuildsTheSetupCacheOnceChunksReadItAndResumeReusesIt) {
+    FarmDir dir("scratch_farm");
+    const fs::path a = test::writeShot(dir.path, "a", 6, 30, "interp-ftl", true);
+    const fs::path wrapper = test::writeBakeWrapper(dir.path, "-", "-", "-", "-");
+    const fs::path job = dir / "job";
+    Captured c = test::runTool({test::hairsrBin(), "farm", "submit", a.string(), "--chunk-frames", "2", "--job-dir",
+                                job.string(), "--local", "-j", "2", "--bake-tool", wrapper.string(), "--output-dir",
+                                (dir / "out").string(), "--progress", "json"},
+                               300);
+    ASSERT_TRUE(c.status.ok()) << c.err;
+    EXPECT_NE(c.err.find("\"state\":\"done\",\"step\":\"a/prepare/0\""), std::string::npos) << c.err;
+    const Plan plan = loadPlan(job);
+    const fs::path setup = plan.shots[0].setupCache;
+    ASSERT_TRUE(fs::is_regular_file(setup));
+    // The prepare step ran once (the wrapper logs "SHOT $3": $3 is the cache file for it) and
+    // every chunk read its level set instead of building one (its --stats table in its log).
+    EXPECT_EQ(test::callsOf(dir.path, "a", setup.string()), 1);
+    for (const Step& st : plan.shots[0].stage("chunk")->steps) {
+        const std::string log = test::slurp(st.log);
+        auto stat = [&](const std::string& key) {  // the value of a --stats row
+            const size_t at = log.find(key);
+            if (at == std::string::npos) return -1.0;
+            return std::stod(log.substr(at + key.size(), log.find('\n', at) - at - key.size()));
+        };
+        EXPECT_EQ(stat("level sets from the set-up cache"), 1.0) << log;
+        EXPECT_EQ(stat("level sets built"), 0.0) << log;
+    }
+    // status shows the prepare stage.
+    c = test::runTool({test::hairsrBin(), "farm", "status", job.string()});
+    EXPECT_NE(c.out.find("prepare 1/1 done"), std::string::npos) << c.out;
+    EXPECT_NE(statusJson(job).find("\"stage\": \"prepare\""), std::string::npos);
+
+    // The merged cache is the whole bake without any set-up cache, sample for sample.
+    c = test::runTool({test::bakeBin(), a.string(), "-o", (dir / "whole.abc").string(), "--threads", "1", "--progress",
+                       "none"});
+    ASSERT_TRUE(c.status.ok()) << c.err;
+    test::expectSameCache(dir / "out" / "a.abc", dir / "whole.abc", {2, 4});
+
+    // Lose a chunk and the merged cache: resume redoes them, not the prepare step.
+    const auto setupTime = fs::last_write_time(setup);
+    fs::remove(plan.step("a", "chunk", 1).output);
+    fs::remove(dir / "out" / "a.abc");
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    c = test::runTool({test::hairsrBin(), "farm", "resume", job.string(), "--progress", "plain"}, 300);
+    ASSERT_TRUE(c.status.ok()) << c.err;
+    EXPECT_EQ(test::callsOf(dir.path, "a", setup.string()), 1) << "the finished prepare step is reused";
+    EXPECT_EQ(fs::last_write_time(setup), setupTime);
+    EXPECT_EQ(test::callsOf(dir.path, "a", "3-4"), 2);
+    EXPECT_EQ(test::callsOf(dir.path, "a", "1-2"), 1);
+    test::expectSameCache(dir / "out" / "a.abc", dir / "whole.abc", {2, 4});
 }
 
 TEST(FarmLocal, RunsAnyStageListInDependencyOrder) {
