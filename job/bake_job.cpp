@@ -24,6 +24,7 @@
 #include "io/scene/scene_data.h"
 #include "job/frame_writer.h"
 #include "job/guide_frames.h"
+#include "job/setup_cache.h"
 
 namespace hairsr {
 
@@ -117,8 +118,19 @@ BakeJob::BakeJob(const SceneDesc& scene, const BakePlan& plan, Progress* progres
     checkColliderSequences(m.data.desc, m.scene.frameStart, plan.frames.last);
     t0 = std::chrono::steady_clock::now();
     const SceneDesc* desc = &m.data.desc;
-    m.colliders = buildColliders(m.data.desc, m.data.colliderMeshes, progress, hairSegmentScale(m.data.groom),
-                                 [desc](size_t i, int f) { return readColliderFrame(*desc, i, f); });
+    const ColliderFrameFn frames = [desc](size_t i, int f) { return readColliderFrame(*desc, i, f); };
+    if (plan.setupCache.empty()) {
+        m.colliders = buildColliders(m.data.desc, m.data.colliderMeshes, progress, hairSegmentScale(m.data.groom), frames);
+    } else {
+        SetupCacheReport rep;
+        m.colliders = buildCollidersWithSetupCache(m.data, plan.setupCache, frames, progress, &rep);
+        m.setup.setupCache = true;
+        m.setup.levelSetsLoaded = rep.loaded;
+        m.setup.levelSetsBuilt = rep.built;
+        m.setup.setupCacheWritten = rep.written;
+        m.setup.setupCacheReadMs = rep.readMs;
+        m.setup.setupCacheWriteMs = rep.writeMs;
+    }
     m.setup.collidersMs = msSince(t0);
     // A groom made elsewhere: say what the bake would otherwise handle silently.
     if (progress)

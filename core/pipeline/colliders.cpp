@@ -32,8 +32,14 @@ double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene, double hair
     return std::max(voxel, margin * 0.5);
 }
 
+double meshColliderVoxelSize(const SceneDesc& scene, size_t index, const TriMesh& mesh, double hairScale) {
+    const double v = index < scene.colliders.size() ? scene.colliders[index].voxelSize : 0;
+    return v > 0 ? v : defaultVoxelSize(mesh, scene, hairScale);
+}
+
 ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& meshes,
-                           Progress* progress, double hairScale, const ColliderFrameFn& frames) {
+                           Progress* progress, double hairScale, const ColliderFrameFn& frames,
+                           const MeshLevelSetMaker& makeLevelSet) {
     ColliderSet set;
     for (size_t i = 0; i < scene.colliders.size(); ++i) {
         checkCancelled(progress);
@@ -47,7 +53,7 @@ ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& m
             case ColliderShape::Mesh: {
                 if (i >= meshes.size() || meshes[i].triangleCount() == 0)
                     throw ValueError("its mesh is empty");
-                const double voxel = c.voxelSize > 0 ? c.voxelSize : defaultVoxelSize(meshes[i], scene, hairScale);
+                const double voxel = meshColliderVoxelSize(scene, i, meshes[i], hairScale);
                 if (c.attach == ColliderAttach::Deforming) {
                     if (!frames) throw ValueError("it deforms, but no reader of its mesh sequence was given");
                     DeformingMeshOptions o;
@@ -57,7 +63,8 @@ ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& m
                     col = std::make_unique<DeformingMeshCollider>(
                         meshes[i], o, [frames, i](int f) { return frames(i, f); }, progress);
                 } else {
-                    col = makeMeshCollider(meshes[i], voxel, progress);
+                    col = makeLevelSet ? makeLevelSet(i, meshes[i], voxel, progress)
+                                       : makeMeshCollider(meshes[i], voxel, progress);
                 }
                 break;
             }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "core/base/progress.h"
@@ -28,14 +29,25 @@ double defaultVoxelSize(const TriMesh& mesh, const SceneDesc& scene, double hair
 /// units (io/scene/scene_data.h readColliderFrame() reads it from the collider's sequence).
 using ColliderFrameFn = std::function<TriMesh(size_t index, int frame)>;
 
+/// The voxel size (scene units) of mesh collider `index`: its "voxel_size", else
+/// defaultVoxelSize(mesh, scene, hairScale).
+double meshColliderVoxelSize(const SceneDesc& scene, size_t index, const TriMesh& mesh, double hairScale = 0);
+
+/// Makes the level set of mesh collider `index` of the scene from its mesh at `voxelSize`
+/// (scene units); the default is makeMeshCollider (core/collide/mesh_level_set.h). A set-up
+/// cache (job/setup_cache.h) gives one that reads stored level sets.
+using MeshLevelSetMaker = std::function<std::unique_ptr<Collider>(size_t index, const TriMesh& mesh,
+                                                                  double voxelSize, Progress* progress)>;
+
+
 /// One collider per scene collider, in order. `meshes` is aligned with scene.colliders; a mesh
-/// collider uses its "voxel_size" or defaultVoxelSize(mesh, scene, hairScale), the rest mesh's
-/// for every frame of a deforming one. A deforming collider (attach deforming) starts at its
+/// collider uses meshColliderVoxelSize() (the rest mesh's for every frame of a deforming one)
+/// and, when rigid, `makeLevelSet` (empty: makeMeshCollider). A deforming collider (attach deforming) starts at its
 /// rest mesh and reads its frames through `frames` (ColliderSet::setFrame(); required when
 /// there is one). Throws ValueError for a degenerate collider, naming it.
 ColliderSet buildColliders(const SceneDesc& scene, const std::vector<TriMesh>& meshes,
                            Progress* progress = nullptr, double hairScale = 0,
-                           const ColliderFrameFn& frames = {});
+                           const ColliderFrameFn& frames = {}, const MeshLevelSetMaker& makeLevelSet = {});
 
 /// Transforms of every collider at `frame` (identity for deforming ones: their meshes are in
 /// world coordinates; their shape follows ColliderSet::setFrame()).

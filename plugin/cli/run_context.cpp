@@ -22,8 +22,10 @@ std::unique_ptr<RunContext> openScene(const std::string& sceneFile, const Global
     progress.stageDone("load", sw.ms() / 1000);
     if (withColliders) {
         sw.restart();
+        const SceneDesc* d = &ctx->data.desc;
         ctx->colliders = buildColliders(ctx->data.desc, ctx->data.colliderMeshes, &progress,
-                                        hairSegmentScale(ctx->data.groom));
+                                        hairSegmentScale(ctx->data.groom),
+                                        [d](size_t i, int f) { return readColliderFrame(*d, i, f); });
         ctx->stats.add("colliders", sw.ms(), "ms");
         progress.stageDone("colliders", sw.ms() / 1000);
     }
