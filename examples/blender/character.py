@@ -115,10 +115,51 @@ def add_curves(name, strands_xyz, surface, radius, collection):
     return ob
 
 
+def rig_shoulders(shoulders, frames, shrug, collection):
+    """Deforms the shoulders with an armature instead of moving them: three upright bones
+    (chest in the middle, one per shoulder 12 cm out); the vertices are weighted from the
+    chest to the shoulder bones by |x| (smoothstep over 15 cm). The shoulder bones rise by
+    `shrug`, the chest by 40% of it, over the range and back (a shrug that bends the mesh).
+    Returns the armature object."""
+    arm = bpy.data.objects.new("ShoulderRig", bpy.data.armatures.new("ShoulderRig"))
+    collection.objects.link(arm)
+    arm.location = shoulders.location
+    vl = bpy.context.view_layer
+    vl.objects.active = arm
+    bpy.ops.object.mode_set(mode="EDIT")
+    for name, x in (("chest", 0.0), ("shoulder.L", 0.12), ("shoulder.R", -0.12)):
+        b = arm.data.edit_bones.new(name)
+        b.head, b.tail = (x, 0.0, -0.05), (x, 0.0, 0.05)  # upright: the bone's Y axis is world Z
+    bpy.ops.object.mode_set(mode="OBJECT")
+    co = np.empty(len(shoulders.data.vertices) * 3, dtype=np.float64)
+    shoulders.data.vertices.foreach_get("co", co)
+    x = co.reshape(-1, 3)[:, 0]
+    s = np.clip(np.abs(x) / 0.15, 0.0, 1.0)
+    side = s * s * (3.0 - 2.0 * s)
+    groups = {n: shoulders.vertex_groups.new(name=n) for n in ("chest", "shoulder.L", "shoulder.R")}
+    for i in range(len(x)):
+        groups["chest"].add([i], float(1.0 - side[i]), "REPLACE")
+        if side[i] > 0.0:
+            groups["shoulder.L" if x[i] > 0 else "shoulder.R"].add([i], float(side[i]), "REPLACE")
+    mod = shoulders.modifiers.new("ShoulderRig", "ARMATURE")
+    mod.object = arm
+    shoulders.parent = arm
+    shoulders.location = (0.0, 0.0, 0.0)
+    for f in range(1, frames + 1):
+        t = (f - 1) / max(frames - 1, 1)
+        rise = shrug * math.sin(math.pi * t)
+        for name, k in (("chest", 0.4), ("shoulder.L", 1.0), ("shoulder.R", 1.0)):
+            pb = arm.pose.bones[name]
+            pb.location = (0.0, k * rise, 0.0)
+            pb.keyframe_insert("location", frame=f)
+    return arm
+
+
 def build_character(frames=24, strands=400, points=12, hair_length=0.34, turn_deg=35.0, nod_deg=12.0,
-                    shrug=0.04, fps=24):
+                    shrug=0.04, fps=24, shoulder_rig=False):
     """Builds the character in the current scene, animated over frames 1..frames. Returns a
-    dict of its objects: head, scalp, hair, shoulders."""
+    dict of its objects: head, scalp, hair, shoulders (and rig with `shoulder_rig`: then the
+    shoulders do not move but deform, raised by an armature; see rig_shoulders)."""
     scene = bpy.context.scene
     for ob in list(scene.objects):
         bpy.data.objects.remove(ob)
@@ -154,10 +195,14 @@ def build_character(frames=24, strands=400, points=12, hair_length=0.34, turn_de
         head.rotation_euler = (math.radians(nod_deg) * math.sin(2 * math.pi * t), 0.0,
                                math.radians(turn_deg) * math.sin(2 * math.pi * t))
         head.keyframe_insert("rotation_euler", frame=f)
-        shoulders.location = (0.0, 0.02, 1.36 + shrug * math.sin(math.pi * t))
-        shoulders.keyframe_insert("location", frame=f)
+        if not shoulder_rig:
+            shoulders.location = (0.0, 0.02, 1.36 + shrug * math.sin(math.pi * t))
+            shoulders.keyframe_insert("location", frame=f)
+    objs = {"head": head, "scalp": scalp, "hair": hair, "shoulders": shoulders}
+    if shoulder_rig:
+        objs["rig"] = rig_shoulders(shoulders, frames, shrug, col)
     scene.frame_set(1)
-    return {"head": head, "scalp": scalp, "hair": hair, "shoulders": shoulders}
+    return objs
 
 
 def setup_render(scene, camera_distance=0.9, resolution=(320, 240), flat=False):

@@ -33,6 +33,8 @@ def main():
     ap.add_argument("--strands", type=int, default=2000, help="strands of the groom")
     ap.add_argument("--method", default="sr")
     ap.add_argument("--resolution", default="480x360")
+    ap.add_argument("--shoulder-rig", action="store_true",
+                    help="shoulders deformed by an armature (a deforming collider) instead of keyed")
     a = ap.parse_args(argv)
     out = os.path.abspath(a.out)
     os.makedirs(out, exist_ok=True)
@@ -45,7 +47,7 @@ def main():
     import character
     hairsr_blender.register()
 
-    objs = character.build_character(frames=a.frames, strands=a.strands, points=12)
+    objs = character.build_character(frames=a.frames, strands=a.strands, points=12, shoulder_rig=a.shoulder_rig)
     bpy.ops.wm.save_as_mainfile(filepath=os.path.join(out, "character.blend"))
 
     s = bpy.context.scene.hairsr

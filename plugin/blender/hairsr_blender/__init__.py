@@ -23,9 +23,9 @@ bl_info = {
 
 import bpy
 
-from . import bake, ops, playback, prefs, props, ui
+from . import bake, farm, ops, playback, prefs, props, ui
 
-_CLASSES = (prefs.HairsrPreferences,) + ops.CLASSES + bake.CLASSES + ui.CLASSES
+_CLASSES = (prefs.HairsrPreferences,) + ops.CLASSES + bake.CLASSES + farm.CLASSES + ui.CLASSES
 
 
 def register():
@@ -41,6 +41,7 @@ def unregister():
     if running is not None:
         running.cancel()
         running.wait(timeout=bake.BakeJob.KILL_AFTER_S)
+    farm.unregister()
     playback.unregister()
     ops.unregister()
     for c in reversed(_CLASSES):

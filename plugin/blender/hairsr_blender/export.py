@@ -4,16 +4,20 @@
   <folder>/<hair name>/scene.json    frames, units, groom, scalp, colliders, head motion, settings
                        groom.hair    the hair at the first frame (rest pose), cyHair, hairsr axes
                        scalp.obj     the scalp patch (when the surface is one)
-                       colliders/*.obj
+                       colliders/*.obj   mesh colliders at the first frame (the rest mesh)
+                       colliders/NAME/NAME.####.obj  a deforming collider's mesh on every frame
                        guides.abc    the hair's animated positions, when simulated in Blender
                        blender.json  what the import needs: the parent object and, per frame, the
                                      parent-inverse matrix that puts the cache on the moving parent
 
 Geometry is written in world space at the first frame, in hairsr's Y-up axes (formats.py).
 Motion (head, moving colliders) is sampled once per frame as rigid transforms relative to the
-first frame, written as one key per frame.
+first frame, written as one key per frame. A mesh collider whose evaluated mesh changes in its
+own object space over the range (armature, shape keys, deforming modifiers) is a deforming
+collider: its evaluated world-space mesh is written once per frame.
 """
 
+import glob
 import json
 import os
 import re
@@ -42,6 +46,7 @@ class ExportResult:
         self.warnings = []
         self.strands = 0
         self.guides_cache = ""
+        self.deforming = []       # names of the colliders exported as per-frame meshes
 
 
 def existing_export(context, settings=None):
@@ -169,8 +174,9 @@ def read_strands(ob, depsgraph, psys_name=""):
     return np.asarray(counts, dtype=np.int64), _transform(m, pts), radius
 
 
-def mesh_world(ob, depsgraph):
-    """The evaluated mesh now, in world space, Blender axes: (vertices [V x 3], triangles [T x 3])."""
+def mesh_world(ob, depsgraph, local=False):
+    """The evaluated mesh now, in world space (object space with `local`), Blender axes:
+    (vertices [V x 3], triangles [T x 3])."""
     ev = ob.evaluated_get(depsgraph)
     me = ev.to_mesh()
     try:
@@ -184,6 +190,8 @@ def mesh_world(ob, depsgraph):
         ev.to_mesh_clear()
     if len(t) == 0:
         raise ExportError("%s has no faces" % ob.name)
+    if local:
+        return v.reshape(-1, 3).astype(np.float64), t.reshape(-1, 3)
     return _transform(_np_matrix(ev.matrix_world), v), t.reshape(-1, 3)
 
 
@@ -247,11 +255,89 @@ def _same(a, b, tol):
     return all(np.max(np.abs(x - y)) <= tol for x, y in zip(a, b))
 
 
+# --- deforming colliders ----------------------------------------------------------------------
+
+def may_deform(ob):
+    """Whether the object's evaluated mesh can differ from frame to frame in its own object
+    space: it has modifiers (armature, lattice, geometry nodes, ...), shape keys, or animated
+    mesh data. Only these are sampled per frame; whether they really deform is measured."""
+    if ob.type != "MESH":
+        return False
+    if len(ob.modifiers) > 0:
+        return True
+    me = ob.data
+    return me.shape_keys is not None or me.animation_data is not None
+
+
+class DeformTrack:
+    """One collider sampled on every frame: its evaluated mesh in object space is compared with
+    the first frame's (vertex count, positions within a tolerance); when `write` is set its
+    world-space mesh goes to FOLDER/colliders/BASE/BASE.####.obj on every frame (removed again
+    at the end when it turns out not to deform)."""
+
+    def __init__(self, ob, base, scene_folder, rest_local, write):
+        self.ob = ob
+        self.base = base
+        self.write = write
+        self.rest = rest_local
+        size = float(np.linalg.norm(rest_local.max(axis=0) - rest_local.min(axis=0))) if len(rest_local) else 0.0
+        self.tol = 1e-5 * size + 1e-9
+        self.deforms = False
+        self.worst = 0.0
+        self.rel_pattern = "colliders/%s/%s.####.obj" % (base, base)
+        self.folder = os.path.join(scene_folder, "colliders", base)
+        self.written = []
+        if write:
+            os.makedirs(self.folder, exist_ok=True)
+        if os.path.isdir(self.folder):
+            self._clear()  # a sequence of an earlier export (maybe longer) is not mixed in
+            if not write:
+                self.finish(keep=False)
+
+    def _clear(self):
+        for old in glob.glob(os.path.join(glob.escape(self.folder), glob.escape(self.base) + ".*.obj")):
+            os.remove(old)
+
+    @staticmethod
+    def frame_name(base, frame):
+        # hairsr's sequenceFramePath: the run of 4 '#' is the frame zero-padded to 4 (-007 below 0).
+        return "%s.%04d.obj" % (base, frame)
+
+    def sample(self, depsgraph, frame):
+        v, t = mesh_world(self.ob, depsgraph, local=True)
+        if v.shape != self.rest.shape:
+            self.deforms = True
+        else:
+            d = float(np.max(np.abs(v - self.rest))) if len(v) else 0.0
+            self.worst = max(self.worst, d)
+            if d > self.tol:
+                self.deforms = True
+        if self.write:
+            world = _transform(_np_matrix(self.ob.evaluated_get(depsgraph).matrix_world), v)
+            path = os.path.join(self.folder, self.frame_name(self.base, frame))
+            formats.atomic_write(path, formats.obj_text(formats.to_hairsr(world), t, "%s frame %d" % (self.ob.name, frame)))
+            self.written.append(path)
+
+    def finish(self, keep):
+        """Keeps the written sequence when `keep`, else removes it (and its empty folder)."""
+        if keep:
+            return
+        for p in self.written:
+            if os.path.exists(p):
+                os.remove(p)
+        self.written = []
+        try:
+            os.rmdir(self.folder)
+        except OSError:
+            pass
+
+
 # --- the export -----------------------------------------------------------------------------
 
-def export_scene(context, settings=None, run_check=False):
+def export_scene(context, settings=None, run_check=False, progress=None):
     """Writes the scene folder for the panel's hair object; returns an ExportResult. Moves the
-    scene through its frames and back to the current frame."""
+    scene through its frames and back to the current frame. `progress(done, total)`, when
+    given, is called after each frame of the range."""
     from . import playback
     scene = context.scene
     s = settings or scene.hairsr
@@ -279,6 +365,14 @@ def export_scene(context, settings=None, run_check=False):
     res.parent_name = surface.name
 
     frame_now, subframe_now = scene.frame_current, scene.frame_subframe
+    tracks = []
+    wm = context.window_manager
+    if progress is None and not bpy.app.background and context.window is not None \
+            and hasattr(wm, "progress_begin"):
+        # Blender's cursor progress, one step per frame of the range.
+        wm.progress_begin(0, max(end - start + 1, 1))
+        progress = lambda done, total: wm.progress_update(done)  # noqa: E731
+        progress.end = wm.progress_end
     playback.suspend(True)
     try:
         scene.frame_set(start)
@@ -357,10 +451,15 @@ def export_scene(context, settings=None, run_check=False):
                 c.update({"type": "capsule", "a": [float(x) for x in a], "b": [float(x) for x in b],
                           "radius": float(r_local * _scale_of(m))})
             c["_attach"] = attach
-            if ob.is_deform_modified(scene, "RENDER") or (
-                    ob.data.shape_keys is not None and ob.data.shape_keys.animation_data is not None):
-                res.warnings.append("collider %s deforms (armature, shape keys or modifiers): hairsr takes it as "
-                                    "rigid at frame %d" % (ob.name, start))
+            # Deforming: sampled per frame when it can deform (or is said to); the per-frame
+            # meshes are written when it is to be exported deforming.
+            if attach == "DEFORMING" and shape != "MESH":
+                raise ExportError("Collider %s: Motion Deforming needs Shape Mesh" % ob.name)
+            track = None
+            if attach == "DEFORMING" or may_deform(ob):
+                write = shape == "MESH" and (attach == "DEFORMING" or (attach == "AUTO" and s.deforming_colliders))
+                track = DeformTrack(ob, base, res.folder, mesh_world(ob, dg, local=True)[0], write)
+            tracks.append(track)
             scene_colliders.append(c)
 
         # Per-frame motion (and the hair itself when its guides were simulated in Blender).
@@ -369,6 +468,11 @@ def export_scene(context, settings=None, run_check=False):
         inv_rest_head = np.linalg.inv(rest_head) if rest_head is not None else None
         for f in frames:
             scene.frame_set(f)
+            if any(tr is not None for tr in tracks):
+                fdg = context.evaluated_depsgraph_get()
+                for tr in tracks:
+                    if tr is not None:
+                        tr.sample(fdg, f)
             if rest_head is not None:
                 head_rel.append(head_matrix(context, s, surface) @ inv_rest_head)
             parent_inv.append(np.linalg.inv(_np_matrix(surface.matrix_world)) @ H2B)
@@ -382,9 +486,18 @@ def export_scene(context, settings=None, run_check=False):
                 if len(gc) != len(counts):
                     gp = gp[np.repeat(keep, gc)]
                 guides.append(formats.to_hairsr(gp).astype(np.float32))
+            if progress is not None:
+                progress(f - start + 1, len(frames))
+    except BaseException:
+        for tr in tracks:
+            if tr is not None:
+                tr.finish(keep=False)
+        raise
     finally:
         scene.frame_set(frame_now, subframe=subframe_now)
         playback.suspend(False)
+        if progress is not None and hasattr(progress, "end"):
+            progress.end()
 
     extent = float(np.max(np.abs(sv))) + 1.0
     tol = 1e-6 * extent
@@ -413,6 +526,8 @@ def export_scene(context, settings=None, run_check=False):
         tools.run_tool([tools.find_hairsr(bake), "import-npy", npy, "-o", res.guides_cache, "--name", "guides",
                         "--progress", "none"])
         out["guides"] = {"cache": "guides.abc"}
+    elif s.guide_substeps > 0:
+        out["guides"] = {"substeps": int(s.guide_substeps)}
 
     if head_rel and not _is_identity(head_rel, tol):
         motion, worst = motion_keys(head_rel, frames, rest_head[:3, 3])
@@ -422,8 +537,22 @@ def export_scene(context, settings=None, run_check=False):
         out["head_motion"] = motion
     else:
         head_rel = [np.eye(4)] * len(frames)
-    for c, rel, rest in zip(scene_colliders, col_rel, rest_col):
+    for c, rel, rest, tr, (ob, shape, _) in zip(scene_colliders, col_rel, rest_col, tracks, collider_objects):
         attach = c.pop("_attach")
+        if tr is not None:
+            deforming = tr.write and (attach == "DEFORMING" or tr.deforms)
+            tr.finish(keep=deforming)
+            if deforming:
+                c["attach"] = "deforming"
+                c["sequence"] = tr.rel_pattern
+                res.deforming.append(ob.name)
+                continue
+            if tr.deforms:
+                why = ("its Motion is %s" % attach.capitalize() if attach != "AUTO" else
+                       "its Shape is %s" % shape.capitalize() if shape != "MESH" else
+                       "Deforming colliders is off")
+                res.warnings.append("collider %s deforms (by up to %.3g scene units in its object space), but is "
+                                    "exported rigid at frame %d: %s" % (ob.name, tr.worst, start, why))
         if attach == "AUTO":
             if _same(rel, head_rel, tol):
                 attach = "HEAD"

@@ -42,11 +42,14 @@ class HairsrColliderItem(bpy.types.PropertyGroup):
                ("CAPSULE", "Capsule", "A capsule along the mesh's longest local axis (cheap)")))
     attach: EnumProperty(
         name="Motion", default="AUTO",
-        items=(("AUTO", "Automatic", "Head when it moves with the head, static when it never moves, "
-                                     "else its own per-frame motion"),
+        items=(("AUTO", "Automatic", "Deforming when its mesh deforms over the range (Shape "
+                                     "Mesh), else head when it moves with the head, static when it "
+                                     "never moves, else its own per-frame motion"),
                ("STATIC", "Static", "Fixed in the world"),
                ("HEAD", "Head", "Follows the head's motion"),
-               ("OWN", "Own", "Its own per-frame rigid motion")))
+               ("OWN", "Own", "Its own per-frame rigid motion"),
+               ("DEFORMING", "Deforming", "Its evaluated mesh on every frame (armature, shape keys, modifiers): "
+                                          "one OBJ per frame, a level set rebuilt per frame (Shape Mesh only)")))
 
 
 class HairsrSettings(bpy.types.PropertyGroup):
@@ -76,6 +79,11 @@ class HairsrSettings(bpy.types.PropertyGroup):
     colliders: CollectionProperty(type=HairsrColliderItem)
     collider_index: IntProperty(default=0)
 
+    deforming_colliders: BoolProperty(
+        name="Deforming colliders", default=True,
+        description="Export a mesh collider whose evaluated mesh changes over the frame range (armature, shape "
+                    "keys, deforming modifiers) as one mesh per frame; off: rigid at the first frame")
+
     use_scene_range: BoolProperty(name="Scene frame range", default=True,
                                   description="Bake the scene's frame range; the first frame is the rest pose")
     frame_start: IntProperty(name="Start", default=1)
@@ -102,7 +110,12 @@ class HairsrSettings(bpy.types.PropertyGroup):
     samples: IntProperty(name="Points per strand", default=0, min=0, max=1024,
                          description="Resample every strand to this many points (0: keep the groom's; "
                                      "strands of different counts are resampled to 16)")
-    substeps: IntProperty(name="Substeps", default=4, min=1, max=1000, description="Simulator steps per frame")
+    substeps: IntProperty(name="Substeps", default=4, min=1, max=1000,
+                          description="Simulator steps per frame of the full simulation (method Full simulation)")
+    guide_substeps: IntProperty(name="Guide substeps", default=0, min=0, max=1000,
+                                description="Simulator steps per frame of the guide simulation (0: automatic, "
+                                            "hairsr picks the cheapest count that converges; a fixed count is "
+                                            "cheaper, above all with deforming colliders)")
     hair_hair: BoolProperty(name="Hair-hair interaction", default=False,
                             description="Friction and repulsion between guides (slower)")
     export_guides: BoolProperty(
@@ -118,6 +131,34 @@ class HairsrSettings(bpy.types.PropertyGroup):
                                           "(the baked hair takes its place)")
     fallback_radius: FloatProperty(name="Strand radius", default=0.0001, min=0.0, subtype="DISTANCE",
                                    precision=5, description="Radius of imported strands when the cache has no widths")
+
+    # Bake on farm (hairsr farm submit; docs/farm.md).
+    farm_chunk_frames: IntProperty(name="Chunk frames", default=12, min=1, max=100000,
+                                   description="Frames per dense chunk (hairsr farm submit --chunk-frames)")
+    farm_local: BoolProperty(name="Run here", default=True,
+                             description="Run the farm plan on this machine (--local) instead of submitting it "
+                                         "to Slurm")
+    farm_jobs: IntProperty(name="Steps at once", default=2, min=1, max=1024,
+                           description="With Run here: at most this many steps at once (-j)")
+    farm_partition: StringProperty(name="Partition", default="", description="sbatch --partition (empty: none)")
+    farm_account: StringProperty(name="Account", default="", description="sbatch --account (empty: none)")
+    farm_time: StringProperty(name="Time limit", default="", description="sbatch --time per job, e.g. 1:00:00 "
+                                                                          "(empty: none)")
+    farm_mem: StringProperty(name="Memory", default="", description="sbatch --mem per job, e.g. 4G (empty: none)")
+    farm_threads_per_task: IntProperty(name="Threads per task", default=0, min=0, max=1024,
+                                       description="--threads-per-task (0: hairsr's default: 1 on Slurm, cores / "
+                                                   "steps at once here)")
+    farm_retries: IntProperty(name="Retries", default=1, min=0, max=100,
+                              description="Extra attempts of a failed step (--retries)")
+    farm_env_script: StringProperty(name="Environment script", subtype="FILE_PATH", default="",
+                                    description="A shell file every farm job sources first (--env-script), e.g. "
+                                                "module load lines")
+    farm_job_root: StringProperty(name="Job folders", subtype="DIR_PATH", default="",
+                                  description="Where job folders are created (on Slurm: on the shared filesystem). "
+                                              "Empty: farm/ inside the scene folder")
+    farm_job_dir: StringProperty(name="Job folder", subtype="DIR_PATH", default="",
+                                 description="The job folder of the last farm submit")
+    farm_status: StringProperty(name="Farm status", default="")
 
     # Bake state shown in the panel.
     bake_running: BoolProperty(default=False, options={"SKIP_SAVE"})

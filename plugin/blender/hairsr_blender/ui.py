@@ -55,6 +55,7 @@ class HAIRSR_PT_colliders(_Panel, bpy.types.Panel):
         col = row.column(align=True)
         col.operator("hairsr.collider_add", icon="ADD", text="")
         col.operator("hairsr.collider_remove", icon="REMOVE", text="")
+        self.layout.prop(s, "deforming_colliders")
         if s.scalp_mode != "PATCH":
             self.layout.label(text="A closed surface is also the head collider", icon="INFO")
 
@@ -87,6 +88,8 @@ class HAIRSR_PT_settings(_Panel, bpy.types.Panel):
             col.prop(s, "dense_count")
         col.prop(s, "samples")
         col.prop(s, "substeps")
+        if not s.export_guides:
+            col.prop(s, "guide_substeps")
         col.prop(s, "hair_hair")
         col.prop(s, "export_guides")
 
@@ -120,6 +123,43 @@ class HAIRSR_PT_bake(_Panel, bpy.types.Panel):
             box = layout.box()
             for i, part in enumerate(_wrap(s.last_error, 60)):
                 box.label(text=part, icon="ERROR" if i == 0 else "BLANK1")
+
+
+class HAIRSR_PT_farm(_Panel, bpy.types.Panel):
+    bl_label = "Bake on Farm"
+    bl_parent_id = "HAIRSR_PT_main"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        s = context.scene.hairsr
+        layout = self.layout
+        col = layout.column()
+        col.use_property_split = True
+        col.use_property_decorate = False
+        col.prop(s, "farm_chunk_frames")
+        col.prop(s, "farm_local")
+        if s.farm_local:
+            col.prop(s, "farm_jobs")
+        else:
+            col.prop(s, "farm_partition")
+            col.prop(s, "farm_account")
+            col.prop(s, "farm_time")
+            col.prop(s, "farm_mem")
+            col.prop(s, "farm_env_script")
+        col.prop(s, "farm_threads_per_task")
+        col.prop(s, "farm_retries")
+        col.prop(s, "farm_job_root")
+        layout.operator("hairsr.farm_submit", icon="NETWORK_DRIVE")
+        if s.farm_job_dir:
+            col = layout.column()
+            col.prop(s, "farm_job_dir")
+            row = layout.row(align=True)
+            row.operator("hairsr.farm_status", icon="INFO")
+            row.operator("hairsr.farm_cancel", icon="CANCEL")
+            layout.operator("hairsr.farm_import", icon="IMPORT")
+            if s.farm_status:
+                for i, part in enumerate(_wrap(s.farm_status, 60)):
+                    layout.label(text=part, icon="TIME" if i == 0 else "BLANK1")
 
 
 class HAIRSR_PT_cache(bpy.types.Panel):
@@ -160,4 +200,4 @@ def _wrap(text, width):
 
 
 CLASSES = (HAIRSR_UL_colliders, HAIRSR_PT_main, HAIRSR_PT_colliders, HAIRSR_PT_settings, HAIRSR_PT_bake,
-           HAIRSR_PT_cache)
+           HAIRSR_PT_farm, HAIRSR_PT_cache)

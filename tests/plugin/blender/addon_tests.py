@@ -513,7 +513,22 @@ def export_variants():
     s.hair_object = scalp
     s.head_source, s.head_armature, s.head_bone = "BONE", arm, "neck"
     s.use_scene_range, s.frame_start, s.frame_end = False, 2, 9
-    for ob, shape in ((objs["head"], "SPHERE"), (box, "MESH")):
+    # A blob that grows by an animated shape key: a deforming collider over frames 2-9 only.
+    blob = bpy.data.objects.new("Blob", bpy.data.meshes.new("Blob"))
+    bm = bmesh.new()
+    bmesh.ops.create_cube(bm, size=0.08)
+    bm.to_mesh(blob.data)
+    bm.free()
+    blob.location = (-0.3, 0.0, 1.0)
+    scene.collection.objects.link(blob)
+    blob.shape_key_add(name="Basis")
+    grow = blob.shape_key_add(name="grow")
+    for v in grow.data:
+        v.co = v.co * 1.5
+    for f, val in ((1, 0.0), (10, 1.0)):
+        grow.value = val
+        grow.keyframe_insert("value", frame=f)
+    for ob, shape in ((objs["head"], "SPHERE"), (box, "MESH"), (blob, "MESH")):
         item = s.colliders.add()
         item.object, item.shape = ob, shape
     # hairsr-bake from PATH when the preference is empty.
@@ -527,8 +542,26 @@ def export_variants():
     check(sj["upres"]["groom_role"] == "guides", "particle hair is taken as guides")
     check(sj["metres_per_unit"] == 0.01, "centimetre units: metres_per_unit 0.01")
     check(sj["frames"]["start"] == 2 and sj["frames"]["end"] == 9, "the panel's frame range")
-    check([c["attach"] for c in sj["colliders"]] == ["own", "static"],
-          "the head sphere (keyed itself, not by the bone) gets its own motion; the box is static")
+    check([c["attach"] for c in sj["colliders"]] == ["own", "static", "deforming"],
+          "the head sphere (keyed itself, not by the bone) gets its own motion; the box is static; the blob "
+          "with an animated shape key deforms")
+    blob_dir = os.path.join(folder, "colliders", "Blob")
+    check(sorted(os.listdir(blob_dir)) == ["Blob.%04d.obj" % f for f in range(2, 10)],
+          "the blob's sequence holds the panel's frames 2-9")
+    # Forced rigid, a deforming collider is exported at the first frame with a warning saying why;
+    # its earlier sequence is removed. Deforming needs a mesh.
+    from hairsr_blender import export
+    s.colliders[2].attach = "STATIC"
+    res = export.export_scene(bpy.context)
+    check(any("Blob deforms" in w and "its Motion is Static" in w for w in res.warnings)
+          and not os.path.exists(blob_dir), "Motion Static keeps the blob rigid, with a warning: %s" % res.warnings)
+    s.colliders[2].attach, s.colliders[2].shape = "DEFORMING", "SPHERE"
+    try:
+        export.export_scene(bpy.context)
+        raise AssertionError("a deforming sphere was exported")
+    except export.ExportError as e:
+        check("needs Shape Mesh" in str(e), "Motion Deforming with Shape Sphere: " + str(e))
+    s.colliders[2].attach, s.colliders[2].shape = "AUTO", "MESH"
     p = subprocess.run([os.path.join(ARGS.bin, "hairsr"), "info", os.path.join(folder, "groom.hair"), "--json"],
                        stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     info = json.loads(p.stdout.decode())
@@ -586,6 +619,216 @@ def export_variants():
           and "bake_path" in drawn, "the panels draw (%d items)" % len(drawn))
 
 
+# --- deforming colliders ---------------------------------------------------------------------
+
+def read_obj(path):
+    """Vertices [V x 3] float64 and triangles [T x 3] (0-based) of an OBJ the add-on wrote."""
+    v, t = [], []
+    with open(path) as f:
+        for line in f:
+            if line.startswith("v "):
+                v.append([float(x) for x in line.split()[1:4]])
+            elif line.startswith("f "):
+                t.append([int(x.split("/")[0]) - 1 for x in line.split()[1:4]])
+    return np.array(v, dtype=np.float64), np.array(t, dtype=np.int64)
+
+
+def winding_numbers(points, verts, tris, chunk=256):
+    """Generalised winding number of a closed triangle mesh at each point: about +-1 inside,
+    0 outside (the sum of the triangles' solid angles / 4 pi), brute force."""
+    tv = verts[tris]
+    out = np.empty(len(points))
+    for i in range(0, len(points), chunk):
+        d = tv[None, :, :, :] - points[i:i + chunk, None, None, :]
+        a, b, c = d[:, :, 0], d[:, :, 1], d[:, :, 2]
+        la, lb, lc = (np.linalg.norm(x, axis=-1) for x in (a, b, c))
+        det = np.einsum("ntk,ntk->nt", a, np.cross(b, c))
+        den = la * lb * lc + np.einsum("ntk,ntk->nt", a, b) * lc + np.einsum("ntk,ntk->nt", b, c) * la + \
+            np.einsum("ntk,ntk->nt", c, a) * lb
+        out[i:i + chunk] = np.arctan2(det, den).sum(axis=1) / (2.0 * np.pi)
+    return out
+
+
+def penetration(cache, sequence, first, last):
+    """Per frame of [first, last], measured on the cache against that frame's mesh of the
+    sequence (hairsr axes, scene units): (deepest sample inside the mesh, its frame, closest
+    distance of any sample to the surface)."""
+    from hairsr_blender import cache_io
+    from mathutils.bvhtree import BVHTree
+    c = cache_io.H5Cache(cache)
+    try:
+        info = c.info
+        check(info.first_frame == first and info.frames == last - first + 1,
+              "the cache holds frames %d-%d" % (first, last))
+        buf = np.empty((info.points, 3), dtype=np.float32)
+        deepest, deepest_frame, closest, inside_total = 0.0, first, 1e9, 0
+        for f in range(first, last + 1):
+            c.read(info.sample_of_frame(f), buf)
+            p = buf.astype(np.float64)
+            v, t = read_obj(sequence % f)
+            tree = BVHTree.FromPolygons(v.tolist(), t.tolist())
+            dist = np.array([tree.find_nearest(x)[3] for x in p.tolist()])
+            inside = np.abs(winding_numbers(p, v, t)) > 0.5
+            inside_total += int(inside.sum())
+            closest = min(closest, float(dist.min()))
+            if inside.any() and float(dist[inside].max()) > deepest:
+                deepest, deepest_frame = float(dist[inside].max()), f
+        return deepest, deepest_frame, closest, inside_total
+    finally:
+        c.close()
+
+
+def moving_character():
+    """A head with long hair over shoulders that an armature raises (they deform; the object
+    itself never moves): the collider is exported as a mesh per frame, baked by hairsr-bake, and
+    on every frame no dense sample of the cache is inside that frame's shoulders beyond the
+    collision margin. The same scene exported rigid puts samples deep inside: the check bites."""
+    install_addon()
+    from hairsr_blender import export, formats
+    frames = 16
+    ch, objs = character(frames=frames, strands=300, points=10, shoulder_rig=True)
+    save("character.blend")
+    scene = bpy.context.scene
+    s = panel(objs, shoulder_shape="MESH", guide_substeps=4)
+    sh = objs["shoulders"]
+    check(sh.animation_data is None and sh.modifiers[0].type == "ARMATURE", "the shoulders are not keyed, "
+          "an armature deforms them")
+
+    t = time.time()
+    r = bpy.ops.hairsr.export()
+    log("export %.2f s" % (time.time() - t))
+    check(r == {"FINISHED"}, "the Export operator finishes (it runs hairsr scene check): " + s.last_error)
+    folder = os.path.join(ARGS.work, "hairsr", "Hair")
+    with open(os.path.join(folder, "scene.json")) as f:
+        sj = json.load(f)
+    col = sj["colliders"][1]
+    check(col["type"] == "mesh" and col["attach"] == "deforming" and col["mesh"] == "colliders/Shoulders.obj"
+          and col["sequence"] == "colliders/Shoulders/Shoulders.####.obj" and "motion" not in col,
+          "the shoulders are a deforming mesh collider: rest mesh and a per-frame sequence")
+    check(sj["colliders"][0]["attach"] == "head", "the head sphere still follows the head")
+    check(sj["guides"] == {"substeps": 4}, "Guide substeps 4 is guides.substeps")
+    seq_dir = os.path.join(folder, "colliders", "Shoulders")
+    check(sorted(os.listdir(seq_dir)) == ["Shoulders.%04d.obj" % f for f in range(1, frames + 1)],
+          "one OBJ per frame 1-%d, nothing else" % frames)
+    seq = os.path.join(seq_dir, "Shoulders.%04d.obj")
+    rest_v, rest_t = read_obj(os.path.join(folder, "colliders", "Shoulders.obj"))
+    v1, t1 = read_obj(seq % 1)
+    check(np.array_equal(rest_v, v1) and np.array_equal(rest_t, t1), "the rest mesh is frame 1's")
+    for f in (6, 11):
+        scene.frame_set(f)
+        bv, bt = export.mesh_world(sh, bpy.context.evaluated_depsgraph_get())
+        v, tt = read_obj(seq % f)
+        check(np.allclose(v, formats.to_hairsr(bv), atol=1e-6) and np.array_equal(tt, bt),
+              "frame %d's OBJ is the evaluated mesh there, in world space, hairsr axes" % f)
+    scene.frame_set(1)
+    moved = max(float(np.max(np.abs(read_obj(seq % f)[0] - v1))) for f in range(1, frames + 1))
+    check(moved > 0.03, "the shoulders deform by up to %.3f m over the range" % moved)
+
+    t = time.time()
+    r = bpy.ops.hairsr.bake(reexport=False)
+    log("bake operator (deforming collider, %d level sets) %.2f s" % (frames, time.time() - t))
+    check(r == {"FINISHED"}, "the Bake operator finishes: " + s.last_error)
+    cache = os.path.join(folder, "dense.abc")
+    margin = sj.get("sim", {}).get("collision_margin", 0.0005) / sj["metres_per_unit"]
+    deepest, at, closest, n_in = penetration(cache, seq, 1, frames)
+    log("deforming: deepest sample inside %.5f m (frame %d), %d samples inside in all, closest %.5f m"
+        % (deepest, at, n_in, closest))
+    check(closest < 0.003, "the hair reaches the deforming shoulders (closest sample %.5f m from them)" % closest)
+    check(deepest <= margin + 1e-5, "on every frame no dense sample is inside that frame's shoulders beyond the "
+          "%.4f margin (deepest %.5f on frame %d)" % (margin, deepest, at))
+
+    # Control: the same scene with the collider taken rigid (the option off) must fail the check.
+    s.deforming_colliders = False
+    s.folder = "//hairsr_rigid/"
+    t = time.time()
+    r = bpy.ops.hairsr.bake()
+    log("rigid control bake %.2f s" % (time.time() - t))
+    check(r == {"FINISHED"}, "the rigid control bakes: " + s.last_error)
+    rigid = os.path.join(ARGS.work, "hairsr_rigid", "Hair")
+    with open(os.path.join(rigid, "scene.json")) as f:
+        rj = json.load(f)
+    check(rj["colliders"][1]["attach"] == "static" and "sequence" not in rj["colliders"][1]
+          and not os.path.exists(os.path.join(rigid, "colliders", "Shoulders")),
+          "with Deforming colliders off the shoulders are exported rigid, no sequence")
+    deepest_r, at_r, _, n_in_r = penetration(os.path.join(rigid, "dense.abc"), seq, 1, frames)
+    log("rigid: deepest sample inside %.5f m (frame %d), %d samples inside in all" % (deepest_r, at_r, n_in_r))
+    check(deepest_r > 10 * margin, "exported rigid, samples sink into the raised shoulders (deepest %.4f m on "
+          "frame %d): the measure can fail" % (deepest_r, at_r))
+
+
+# --- baking on a farm -------------------------------------------------------------------------
+
+def farm_local():
+    """Bake on Farm with Run here: export, `hairsr farm submit --local -j 2 --chunk-frames 3`,
+    Farm Status polled until the shot is merged, the merged cache imported; it equals a whole
+    hairsr-bake of the same scene. The head is a rigid mesh collider (the farm's prepare stage
+    caches its level set), the shoulders a deforming one (rebuilt in every chunk)."""
+    install_addon()
+    from hairsr_blender import farm
+    frames = 8
+    ch, objs = character(frames=frames, strands=120, points=10, shoulder_rig=True)
+    save("character.blend")
+    s = panel(objs, shoulder_shape="MESH", head_shape="MESH")
+    s.farm_chunk_frames, s.farm_local, s.farm_jobs = 3, True, 2
+    check(bpy.ops.hairsr.farm_status.poll() is False, "no status before a farm job")
+    r = bpy.ops.hairsr.farm_submit()
+    check(r == {"FINISHED"}, "Bake on Farm starts: " + s.last_error)
+    folder = os.path.join(ARGS.work, "hairsr", "Hair")
+    job = bpy.path.abspath(s.farm_job_dir)
+    check(os.path.dirname(job) == os.path.join(folder, "farm"), "the job folder is stored on the scene: " + job)
+    t0, deadline, polls = time.time(), time.time() + 200, 0
+    while True:
+        time.sleep(1.0)
+        polls += 1
+        try:
+            r = bpy.ops.hairsr.farm_status()
+        except RuntimeError as e:
+            raise AssertionError("Farm Status failed: %s" % e)
+        check(r == {"FINISHED"}, "Farm Status: " + s.farm_status)
+        if "merged" in s.farm_status:
+            break
+        if time.time() > deadline:
+            raise AssertionError("the farm job did not finish in 200 s: " + s.farm_status)
+    log("farm job merged after %.1f s (%d status polls): %s" % (time.time() - t0, polls, s.farm_status))
+    proc, rc = farm.submit_process(job)
+    if rc is None:
+        proc.wait(timeout=60)
+    check(proc.returncode == 0, "hairsr farm submit --local exited 0")
+    with open(os.path.join(folder, "scene.json")) as f:
+        check([c["attach"] for c in json.load(f)["colliders"]] == ["head", "deforming"],
+              "the farm bakes a rigid head mesh and deforming shoulders")
+    with open(os.path.join(job, "plan.json")) as f:
+        plan = json.load(f)
+    chunks = [st for st in plan["shots"][0]["stages"] if st["name"] == "chunk"][0]["steps"]
+    check(len(chunks) == 3 and plan["backend"] == "local", "the plan has 3 chunks of 3, 3 and 2 frames, local")
+    cache = os.path.join(folder, "dense.abc")
+    check(plan["shots"][0]["output"] == cache and os.path.isfile(cache), "the merged cache is the scene's output")
+    with open(job + farm.SUBMIT_LOG_SUFFIX) as f:
+        log("submit log: " + " | ".join(l.strip() for l in f.read().splitlines()[-2:]))
+
+    r = bpy.ops.hairsr.farm_import()
+    check(r == {"FINISHED"}, "Import Farm Result: " + s.last_error)
+    dense = bpy.data.objects.get("Hair hairsr")
+    check(dense is not None and dense.type == "CURVES" and dense.parent == objs["scalp"],
+          "the farm's cache is the dense hair, parented to the scalp")
+    check(dense.hairsr_cache.frames == frames, "it holds %d frames" % frames)
+    ref, _ = reference_positions(cache, os.path.join(ARGS.work, "farm_npy"))
+    bpy.context.scene.frame_set(5)
+    check(np.array_equal(positions_of(dense), ref[4]), "frame 5 plays back the merged cache")
+
+    whole = os.path.join(ARGS.work, "whole.abc")
+    rc, err = tool("hairsr-bake", os.path.join(folder, "scene.json"), "-o", whole, "--progress", "none")
+    check(rc == 0, "a whole hairsr-bake of the scene: " + err.strip())
+    ref_whole, _ = reference_positions(whole, os.path.join(ARGS.work, "whole_npy"))
+    check(np.array_equal(ref, ref_whole), "the farm's merged cache equals the whole bake, bit for bit")
+
+    drawn = draw_panels(bpy.context)
+    check(all(x in drawn for x in ("farm_chunk_frames", "hairsr.farm_submit", "hairsr.farm_status",
+                                   "hairsr.farm_import", "farm_job_dir")), "the farm panel draws")
+    # A second status after the end still answers, and says merged.
+    check(bpy.ops.hairsr.farm_status() == {"FINISHED"} and "merged" in s.farm_status, "status after the end")
+
+
 CASES = {
     "bake_h5py": lambda: bake_and_play(False),
     "bake_no_h5py": lambda: bake_and_play(True),
@@ -595,6 +838,8 @@ CASES = {
     "broken_scene": broken_scene,
     "guides_from_blender": guides_from_blender,
     "export_variants": export_variants,
+    "moving_character": moving_character,
+    "farm_local": farm_local,
 }
 
 
