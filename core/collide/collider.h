@@ -40,6 +40,9 @@ public:
     /// the previous frame and the current one, scene units / s (zero for rigid colliders: their
     /// velocity comes from the transforms, see ColliderSet::surfaceVelocity()).
     virtual Vec3d deformationVelocity(const Vec3d& p) const { (void)p; return {}; }
+    /// Approximate heap bytes of the shape (a level set's tree and dense copy); 0 when small
+    /// or unknown.
+    virtual size_t memoryBytes() const { return 0; }
 
 protected:
     /// Signed distance in the collider's rest frame.

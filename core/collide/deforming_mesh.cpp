@@ -12,39 +12,65 @@ DeformingMeshCollider::DeformingMeshCollider(const TriMesh& rest, const Deformin
     : mOptions(options), mFrames(std::move(frames)) {
     if (!(options.fps > 0)) throw ValueError("deforming mesh collider '" + rest.name + "': fps must be > 0");
     if (!mFrames) throw ValueError("deforming mesh collider '" + rest.name + "': no mesh sequence to read frames from");
-    build(rest, progress);
+    mState = build(rest, progress);
     setName(rest.name);
 }
 
-void DeformingMeshCollider::build(TriMesh mesh, Progress* progress) {
+std::shared_ptr<DeformingMeshCollider::FrameState> DeformingMeshCollider::build(TriMesh mesh, Progress* progress) {
     const auto t0 = std::chrono::steady_clock::now();
-    mLevelSet = makeMeshCollider(mesh, mOptions.levelSet, progress);
-    mMesh = std::move(mesh);
+    auto state = std::make_shared<FrameState>();
+    state->levelSet = makeMeshCollider(mesh, mOptions.levelSet, progress);
+    state->mesh = std::move(mesh);
     mRebuildMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     ++mRebuilds;
+    return state;
+}
+
+void DeformingMeshCollider::keep(int frame, const std::shared_ptr<FrameState>& state) {
+    const TriMesh& m = state->mesh;
+    state->bytes = state->levelSet->memoryBytes() + m.vertices.size() * (sizeof(Vec3f) + 2 * sizeof(Vec3d)) +
+                   m.triangles.size() * (sizeof(m.triangles[0]) + 4 * sizeof(int32_t));
+    if (state->bytes > mOptions.keepBytes) return;
+    while (!mKeptOrder.empty() && mKeptBytes + state->bytes > mOptions.keepBytes) {
+        auto it = mKept.find(mKeptOrder.front());
+        mKeptBytes -= it->second->bytes;
+        mKept.erase(it);
+        mKeptOrder.erase(mKeptOrder.begin());
+    }
+    mKept[frame] = state;
+    mKeptOrder.push_back(frame);
+    mKeptBytes += state->bytes;
 }
 
 void DeformingMeshCollider::setFrame(int frame, Progress* progress) {
     if (frame == mFrame) return;
+    if (auto it = mKept.find(frame); it != mKept.end()) {
+        mState = it->second;
+        mFrame = frame;
+        ++mReuses;
+        return;
+    }
     const std::string where = "collider " + name() + ": frame " + std::to_string(frame);
     try {
         TriMesh previous;
         bool havePrevious = false;
         if (frame - 1 >= mOptions.firstFrame) {
             if (mFrame != kRestFrame && mFrame == frame - 1) {
-                previous = mMesh;
+                previous = mState->mesh;
+            } else if (auto it = mKept.find(frame - 1); it != mKept.end()) {
+                previous = it->second->mesh;
             } else {
                 previous = mFrames(frame - 1);
             }
             havePrevious = true;
         }
         TriMesh now = mFrames(frame);
-        mVelocity.clear();
+        std::vector<Vec3d> velocity;
         if (havePrevious) {
             if (previous.vertices.size() == now.vertices.size()) {
-                mVelocity.resize(now.vertices.size());
-                for (size_t i = 0; i < mVelocity.size(); ++i)
-                    mVelocity[i] = (Vec3d(now.vertices[i]) - Vec3d(previous.vertices[i])) * mOptions.fps;
+                velocity.resize(now.vertices.size());
+                for (size_t i = 0; i < velocity.size(); ++i)
+                    velocity[i] = (Vec3d(now.vertices[i]) - Vec3d(previous.vertices[i])) * mOptions.fps;
             } else if (!mWarnedCounts) {
                 mWarnedCounts = true;
                 if (progress)
@@ -55,8 +81,11 @@ void DeformingMeshCollider::setFrame(int frame, Progress* progress) {
                                    "): its surface velocity is taken as zero where counts differ");
             }
         }
-        build(std::move(now), progress);
-        mClosest = mVelocity.empty() ? ClosestPointGrid() : ClosestPointGrid(mMesh);
+        std::shared_ptr<FrameState> state = build(std::move(now), progress);
+        state->velocity = std::move(velocity);
+        if (!state->velocity.empty()) state->closest = ClosestPointGrid(state->mesh);
+        keep(frame, state);
+        mState = std::move(state);
         mFrame = frame;
     } catch (const Cancelled&) {
         throw;
@@ -70,16 +99,17 @@ void DeformingMeshCollider::setFrame(int frame, Progress* progress) {
 }
 
 double DeformingMeshCollider::restSignedDistance(const Vec3d& p, Vec3d* normal) const {
-    return mLevelSet->signedDistance(p, normal);
+    return mState->levelSet->signedDistance(p, normal);
 }
 
 Vec3d DeformingMeshCollider::deformationVelocity(const Vec3d& p) const {
-    if (mVelocity.empty()) return {};
-    const ClosestPoint c = mClosest.closest(p);
+    const FrameState& s = *mState;
+    if (s.velocity.empty()) return {};
+    const ClosestPoint c = s.closest.closest(p);
     if (c.triangle < 0) return {};
-    const auto& t = mMesh.triangles[size_t(c.triangle)];
-    return mVelocity[size_t(t[0])] * c.weights[0] + mVelocity[size_t(t[1])] * c.weights[1] +
-           mVelocity[size_t(t[2])] * c.weights[2];
+    const auto& t = s.mesh.triangles[size_t(c.triangle)];
+    return s.velocity[size_t(t[0])] * c.weights[0] + s.velocity[size_t(t[1])] * c.weights[1] +
+           s.velocity[size_t(t[2])] * c.weights[2];
 }
 
 }  // namespace hairsr

@@ -12,9 +12,16 @@
 // frame range started anywhere (a farm chunk) gets the same velocities as a whole bake. On the
 // first frame of the sequence, or when the vertex counts differ (a one-time warning), the
 // velocity is zero.
+//
+// Frames reached again: the level sets (with their meshes and velocities) of the frames built
+// so far are kept up to DeformingMeshOptions::keepBytes, so a frame range simulated several
+// times (the guides' `auto` substep search runs the same frames once per candidate count)
+// builds each frame once. A kept frame is the same object a rebuild would make, so results do
+// not depend on what was kept.
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 
 #include "core/collide/closest_point.h"
@@ -30,6 +37,9 @@ struct DeformingMeshOptions {
     MeshColliderOptions levelSet;  ///< voxel size and band of every frame's level set
     double fps = 24.0;             ///< frames per second, for velocities
     int firstFrame = 1;            ///< the first frame with a mesh (its velocity is zero)
+    /// Bytes of built frames kept for frames reached again (oldest built dropped first); 0
+    /// keeps none.
+    size_t keepBytes = size_t(512) << 20;
 };
 
 class DeformingMeshCollider : public Collider {
@@ -46,7 +56,7 @@ public:
     bool deforms() const override { return true; }
     Vec3d deformationVelocity(const Vec3d& p) const override;
     /// Bounds of the current frame's mesh (world).
-    Box3d restBounds() const override { return mLevelSet->restBounds(); }
+    Box3d restBounds() const override { return mState->levelSet->restBounds(); }
 
     /// The current frame, or kRestFrame before the first setFrame().
     int frame() const { return mFrame; }
@@ -54,24 +64,35 @@ public:
     /// Level sets built so far (the rest pose's included) and their total time, ms.
     int rebuilds() const { return mRebuilds; }
     double rebuildMs() const { return mRebuildMs; }
+    /// Frames taken from the kept ones instead of being built again.
+    int reuses() const { return mReuses; }
     /// True when the current frame has vertex velocities (zero velocity otherwise).
-    bool hasVelocities() const { return !mVelocity.empty(); }
+    bool hasVelocities() const { return !mState->velocity.empty(); }
 
 protected:
     double restSignedDistance(const Vec3d& p, Vec3d* normal) const override;
 
 private:
-    void build(TriMesh mesh, Progress* progress);
+    /// One frame's shape: its mesh, level set and surface velocities.
+    struct FrameState {
+        TriMesh mesh;
+        std::unique_ptr<Collider> levelSet;  ///< built from mesh
+        ClosestPointGrid closest;            ///< over mesh, when velocities are known
+        std::vector<Vec3d> velocity;         ///< [vertices] scene units / s; empty = zero
+        size_t bytes = 0;                    ///< approximate heap bytes of all of the above
+    };
+    std::shared_ptr<FrameState> build(TriMesh mesh, Progress* progress);
+    void keep(int frame, const std::shared_ptr<FrameState>& state);
 
     DeformingMeshOptions mOptions;
     MeshFrameFn mFrames;
     int mFrame = kRestFrame;
-    TriMesh mMesh;                        ///< the current frame's mesh
-    std::unique_ptr<Collider> mLevelSet;  ///< built from mMesh
-    ClosestPointGrid mClosest;            ///< over mMesh, when velocities are known
-    std::vector<Vec3d> mVelocity;         ///< [vertices] scene units / s; empty = zero
+    std::shared_ptr<const FrameState> mState;  ///< the current frame's (the rest pose's first)
+    std::map<int, std::shared_ptr<const FrameState>> mKept;  ///< built frames kept, by frame
+    std::vector<int> mKeptOrder;                              ///< their frames, oldest first
+    size_t mKeptBytes = 0;
     bool mWarnedCounts = false;
-    int mRebuilds = 0;
+    int mRebuilds = 0, mReuses = 0;
     double mRebuildMs = 0;
 };
 

@@ -134,6 +134,7 @@ public:
     }
 
     Box3d restBounds() const override { return mBounds; }
+    size_t memoryBytes() const override { return size_t(mGrid->memUsage()) + mDense.size() * sizeof(float); }
 
     /// A new grid sharing this one's tree (its name and metadata are its own).
     openvdb::FloatGrid::Ptr shallowCopy() const { return mGrid->copy(); }

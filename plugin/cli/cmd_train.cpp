@@ -38,7 +38,7 @@ struct TrainArgs {
     std::string units = "metres";  ///< fresh networks: "length" = in units of the strand's rest length
     double plotBaselineMm = 0;
     double smoothness = kSrTargetSmoothness;  ///< --scene: of the training target
-    int steps = 0, batch = 0, patch = 0, motions = 8, valMotions = 2, frames = 24, validateEvery = 100;
+    int steps = 0, batch = 0, patch = 0, motions = 16, valMotions = 2, frames = 24, validateEvery = 100;
     double learningRate = 1e-3;
     uint64_t seed = 1;
     bool resume = false, fromScratch = false, keepLast = false, sizeGiven = false;
@@ -448,7 +448,7 @@ int runTrainScene(const TrainArgs& a, const GlobalOptions& g) {
         c.name = (init.empty() ? std::string("per-strand decoder trained") : "fine-tuned from " + init.filename().string()) +
                  " on " + what;
         c.recipe = "command: " + a.commandLine + "\ntraining data: " + what;
-        r = trainStrandModel(c, strandTrain, strandVal, strandTrainOptions(a, g, 2000), a.output, &progress);
+        r = trainStrandModel(c, strandTrain, strandVal, strandTrainOptions(a, g, 3000), a.output, &progress);
     } else {
         SrConfig c = architecture(a, staticChannels);
         c.name = (init.empty() ? std::string("trained") : "fine-tuned from " + init.filename().string()) + " on " + what;
@@ -508,7 +508,7 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
         ->check(CLI::IsMember({"metres", "length"}))
         ->capture_default_str();
     cmd->add_flag("--keep-last", a->keepLast, "write the last weights, not those of the best validation");
-    cmd->add_option("--steps", a->steps, "optimiser steps (strand decoder 3000, with --scene 2000; image network "
+    cmd->add_option("--steps", a->steps, "optimiser steps (strand decoder 3000, with --scene too; image network "
                                          "2000, with --scene 400)")->check(CLI::Range(1, 10000000));
     cmd->add_option("--batch", a->batch, "samples per step (image network, default 8) or dense strands per step "
                                          "(strand decoder, default 256)")
@@ -527,7 +527,7 @@ void registerTrain(CLI::App& app, GlobalOptions& g) {
                                                 "repeatable); without --data/--scene only redraws them");
     cmd->add_option("--plot-baseline", a->plotBaselineMm, "with --plot: the bilinear validation RMS line, mm "
                                                           "(default: this run's)")->check(CLI::PositiveNumber);
-    cmd->add_option("--motions", a->motions, "--scene: training motions")->check(CLI::Range(1, 10000));
+    cmd->add_option("--motions", a->motions, "--scene: training motions (default 16)")->check(CLI::Range(1, 10000));
     cmd->add_option("--motion-range", a->motionRange, "--scene: train and validate on motions up to this range of "
                     "amplitude and speed: in (the procedural training range), edge or beyond (wider, for fast shots)")
         ->check(CLI::IsMember({"in", "edge", "beyond"}))

@@ -246,11 +246,13 @@ Plan buildPlan(const PlanRequest& rq) {
             shot.guides = desc.guideCache;
         }
 
-        // A scene with mesh colliders: their level sets (most of a chunk's set-up) are built once
-        // per shot, beside the guides, into the shot's set-up cache that every chunk reads
-        // (hairsr-bake --setup-cache, job/setup_cache.h).
+        // A scene with rigid mesh colliders: their level sets (most of a chunk's set-up) are
+        // built once per shot, beside the guides, into the shot's set-up cache that every chunk
+        // reads (hairsr-bake --setup-cache, job/setup_cache.h). Deforming ones are rebuilt per
+        // frame by every chunk and not cached.
         bool meshColliders = false;
-        for (const ColliderDesc& c : desc.colliders) meshColliders |= c.shape == ColliderShape::Mesh;
+        for (const ColliderDesc& c : desc.colliders)
+            meshColliders |= c.shape == ColliderShape::Mesh && c.attach != ColliderAttach::Deforming;
         if (meshColliders) {
             shot.setupCache = shot.dir / "setup.vdb";
             Stage p;

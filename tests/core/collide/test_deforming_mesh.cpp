@@ -110,6 +110,51 @@ TEST(DeformingMesh, AFrameReachedDirectlyEqualsFrameByFrame) {
     }
 }
 
+TEST(DeformingMesh, FramesReachedAgainAreKeptNotRebuiltAndAnswerTheSame) {
+    // A frame range run twice (the guide substep search does): the second pass reads no mesh
+    // and builds nothing, and every answer equals the first pass's; with nothing kept it
+    // rebuilds every frame and still answers the same.
+    for (const size_t keepBytes : {size_t(512) << 20, size_t(0)}) {
+        DeformingMeshOptions o = coarse();
+        o.keepBytes = keepBytes;
+        int reads = 0;
+        DeformingMeshCollider col(sphereAt(1), o, [&](int f) { ++reads; return sphereAt(f); });
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<double> u(-1.6, 1.6);
+        std::vector<Vec3d> points;
+        for (int k = 0; k < 50; ++k) points.emplace_back(u(rng), 0.5 + u(rng), u(rng));
+        std::vector<double> first;
+        std::vector<Vec3d> firstVelocity;
+        for (int f = 1; f <= 5; ++f) {
+            col.setFrame(f);
+            for (const Vec3d& p : points) first.push_back(col.signedDistance(p)), firstVelocity.push_back(col.deformationVelocity(p));
+        }
+        const int readsBefore = reads, rebuildsBefore = col.rebuilds();
+        size_t n = 0;
+        for (int f = 1; f <= 5; ++f) {
+            col.setFrame(f);
+            EXPECT_EQ(col.hasVelocities(), f > 1);
+            for (const Vec3d& p : points) {
+                EXPECT_EQ(col.signedDistance(p), first[n]) << "frame " << f;
+                const Vec3d v = col.deformationVelocity(p);
+                EXPECT_EQ(v.x, firstVelocity[n].x);
+                EXPECT_EQ(v.y, firstVelocity[n].y);
+                EXPECT_EQ(v.z, firstVelocity[n].z);
+                ++n;
+            }
+        }
+        if (keepBytes > 0) {
+            EXPECT_EQ(reads, readsBefore);
+            EXPECT_EQ(col.rebuilds(), rebuildsBefore);
+            EXPECT_EQ(col.reuses(), 5);
+        } else {
+            EXPECT_GT(reads, readsBefore);
+            EXPECT_EQ(col.rebuilds(), rebuildsBefore + 5);
+            EXPECT_EQ(col.reuses(), 0);
+        }
+    }
+}
+
 TEST(DeformingMesh, DifferentVertexCountsGiveZeroVelocityAndOneWarning) {
     auto frames = [](int f) { return test::icosphere({0, 0.1 * f, 0}, 1.0, f >= 3 ? 2 : 3); };
     DeformingMeshCollider col(frames(1), coarse(), frames);

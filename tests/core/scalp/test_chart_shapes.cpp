@@ -77,9 +77,10 @@ Errors evaluateShape(const Shape& s) {
         u0 = std::min(u0, uv.x), u1 = std::max(u1, uv.x), v0 = std::min(v0, uv.y), v1 = std::max(v1, uv.y);
     }
     e.aspect = std::max(u1 - u0, v1 - v0) / std::max(1e-6f, std::min(u1 - u0, v1 - v0));
-    std::printf("%s: %zu strands, %zu guides, roots' UV aspect %.1f, field %.3f mm, interp-ftl %.3f mm (%.3fx)\n",
-                s.name, g.dense.strandCount(), g.guides.strandCount(), e.aspect, 1e3 * e.field, 1e3 * e.interpFtl,
-                e.field / e.interpFtl);
+    const GridSpec& lr = g.upres->options().lr;
+    std::printf("%s: %zu strands, %zu guides, roots' UV aspect %.1f, LR grid %d x %d, field %.3f mm, interp-ftl %.3f mm (%.3fx)\n",
+                s.name, g.dense.strandCount(), g.guides.strandCount(), e.aspect, lr.width, lr.height, 1e3 * e.field,
+                1e3 * e.interpFtl, e.field / e.interpFtl);
     return e;
 }
 

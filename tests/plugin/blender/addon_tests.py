@@ -768,7 +768,7 @@ def farm_local():
     frames = 8
     ch, objs = character(frames=frames, strands=120, points=10, shoulder_rig=True)
     save("character.blend")
-    s = panel(objs, shoulder_shape="MESH", head_shape="MESH")
+    s = panel(objs, shoulder_shape="MESH", head_shape="MESH", guide_substeps=4)
     s.farm_chunk_frames, s.farm_local, s.farm_jobs = 3, True, 2
     check(bpy.ops.hairsr.farm_status.poll() is False, "no status before a farm job")
     r = bpy.ops.hairsr.farm_submit()
@@ -827,6 +827,27 @@ def farm_local():
                                    "hairsr.farm_import", "farm_job_dir")), "the farm panel draws")
     # A second status after the end still answers, and says merged.
     check(bpy.ops.hairsr.farm_status() == {"FINISHED"} and "merged" in s.farm_status, "status after the end")
+
+    # On Slurm (this machine has none that answers): the panel's Slurm settings reach the plan,
+    # and the failed submit is reported with the tool's line.
+    s.farm_local, s.farm_partition, s.farm_time, s.farm_mem = False, "short", "0:30:00", "2G"
+    check(bpy.ops.hairsr.farm_submit() == {"FINISHED"}, "Bake on Farm to Slurm starts: " + s.last_error)
+    job2 = bpy.path.abspath(s.farm_job_dir)
+    check(job2 != job, "a new job folder per submit")
+    proc, _ = farm.submit_process(job2)
+    proc.wait(timeout=120)
+    if proc.returncode == 0:
+        log("a Slurm answered here: the submit succeeded; cancelling it")
+        check(bpy.ops.hairsr.farm_cancel() == {"FINISHED"}, "Cancel Farm Job")
+        return
+    with open(os.path.join(job2, "plan.json")) as f:
+        plan2 = json.load(f)
+    check(plan2["backend"] == "slurm" and plan2["slurm"].get("partition") == "short"
+          and plan2["slurm"].get("time") == "0:30:00" and plan2["slurm"].get("mem") == "2G",
+          "the plan is for Slurm with the panel's partition, time and memory: %s" % plan2["slurm"])
+    report = run_failing(lambda: bpy.ops.hairsr.farm_status())
+    check(report.startswith("hairsr: error: ") and "sbatch" in report and s.farm_status.startswith("failed: "),
+          "Farm Status reports the failed submit: " + report)
 
 
 CASES = {

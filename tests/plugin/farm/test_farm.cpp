@@ -135,6 +135,13 @@ TEST(FarmPlan, MeshCollidersGetAPrepareStageBesideTheGuidesThatEveryChunkReads) 
     EXPECT_TRUE(q.shots[0].setupCache.empty());
     const auto& argv = q.shots[0].stage("chunk")->steps[0].argv;
     EXPECT_EQ(std::find(argv.begin(), argv.end(), "--setup-cache"), argv.end());
+    // Deforming mesh colliders only (a sphere head, moving shoulders): every chunk rebuilds
+    // their level sets per frame, so nothing is prepared (hairsr-bake --setup-only would write
+    // no file, and the step would fail for its missing output).
+    const fs::path shoulders = test::exampleDir().parent_path() / "03_shoulders" / "scene.json";
+    const Plan d = buildPlan(request({shoulders}, dir / "job3", 6));
+    EXPECT_EQ(d.shots[0].stage("prepare"), nullptr);
+    EXPECT_TRUE(d.shots[0].setupCache.empty());
 }
 
 TEST(FarmPlan, RefusesBadRequestsAndNamesTheScene) {
