@@ -7,8 +7,8 @@
 # goes on where it stopped.
 #   scripts/rebuild_model.sh [OUT.hsrm] [WORK_DIR]
 # Defaults: out/strand.hsrm, work folder out/model_data. Environment: JOBS (dataset worker
-# processes, default 2), TRAIN_SCENES (default 16), VAL_SCENES (default 4), STEPS (default
-# 500), THREADS (LibTorch threads of the training, default 2).
+# processes, default 2), TRAIN_SCENES (default 256), VAL_SCENES (default 8), STEPS (default
+# 3000), THREADS (LibTorch threads of the training, default 2).
 # Ship the result as models/default.hsrm only if it measures better than the current one on
 # the held-out grooms (build/bin/learn_driver eval 2 1500 reference:16 guides:16 NEW OLD).
 set -euo pipefail
@@ -17,9 +17,9 @@ cd "$here"
 out="${1:-out/strand.hsrm}"
 work="${2:-out/model_data}"
 jobs="${JOBS:-2}"
-train_scenes="${TRAIN_SCENES:-16}"
-val_scenes="${VAL_SCENES:-4}"
-steps="${STEPS:-500}"
+train_scenes="${TRAIN_SCENES:-256}"
+val_scenes="${VAL_SCENES:-8}"
+steps="${STEPS:-3000}"
 threads="${THREADS:-2}"
 hairsr=build/bin/hairsr
 [ -x "$hairsr" ] || { echo "build hairsr first (scripts/setup.sh)" >&2; exit 1; }

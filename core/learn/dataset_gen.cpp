@@ -46,12 +46,15 @@ PairedFrames simulatePaired(const SceneDesc& scene, const GroomSetup& groom, Col
     out.firstFrame = scene.frameStart;
     auto t0 = std::chrono::steady_clock::now();
     // The guides at the scene's guides.substeps (auto: converged), as a bake simulates them.
-    runGuideSimulation(scene, groom.guides, colliders, scene.frameStart, scene.frameEnd,
-                       [&](int frame, const std::vector<Vec3f>& p, const std::vector<Vec3f>&) {
-                           out.guides.push_back(p);
-                           out.heads.push_back(scene.headMotion.at(frame));
-                       },
-                       &inner);
+    const GuideSubstepChoice choice = chooseGuideSubsteps(scene, groom.guides, colliders, &inner);
+    out.guideSubsteps = choice.substeps;
+    runSimulation(guideSimulationScene(scene, choice.substeps), groom.guides, colliders, scene.frameStart,
+                  scene.frameEnd,
+                  [&](int frame, const std::vector<Vec3f>& p, const std::vector<Vec3f>&) {
+                      out.guides.push_back(p);
+                      out.heads.push_back(scene.headMotion.at(frame));
+                  },
+                  &inner);
     out.guideSimMs = secondsSince(t0) * 1000;
     t0 = std::chrono::steady_clock::now();
     SceneDesc denseScene = scene;
@@ -180,8 +183,8 @@ ShardReport writeStrandShard(const DatasetOptions& o, int index, const std::file
     PairedFrames frames = simulatePaired(p.scene.desc, p.groom, &p.colliders, progress, o.denseSubsteps);
     rep.guideSimSeconds = frames.guideSimMs / 1000;
     rep.denseSimSeconds = frames.denseSimMs / 1000;
-    rep.substeps = p.scene.desc.sim.substeps;
-    rep.denseSubsteps = o.denseSubsteps > 0 ? o.denseSubsteps : rep.substeps;
+    rep.substeps = frames.guideSubsteps;
+    rep.denseSubsteps = o.denseSubsteps > 0 ? o.denseSubsteps : p.scene.desc.sim.substeps;
     char text[1024];
     std::snprintf(text, sizeof text,
                   "{\"name\":\"%s\",\"split\":\"%s\",\"seed\":%llu,\"index\":%d,\"dense\":%u,\"guide_ratio\":%.4f,"

@@ -29,6 +29,7 @@ struct PairedFrames {
     std::vector<std::vector<Vec3f>> dense;   ///< [frames][dense x samples] world
     std::vector<RigidTransform> heads;       ///< [frames] head transform
     double guideSimMs = 0, denseSimMs = 0;
+    int guideSubsteps = 0;  ///< the count the guides ran at (guides.substeps, auto resolved)
     size_t frames() const { return guides.size(); }
 };
 
@@ -86,7 +87,7 @@ struct ShardReport {
     int index = 0;
     bool skipped = false;               ///< the shard existed and read back
     size_t denseStrands = 0, guides = 0;
-    int substeps = 0, denseSubsteps = 0;
+    int substeps = 0, denseSubsteps = 0;  ///< the guides' (auto resolved) and the dense reference's
     double setupSeconds = 0, guideSimSeconds = 0, denseSimSeconds = 0, seconds = 0;
     std::string name;                   ///< the procedural scene's name
 };

@@ -195,8 +195,9 @@ void registerDataset(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("--first", a->first, "folder output: index of the first scene (shard-NNNNN.h5)")->check(CLI::Range(0, 10000000));
     cmd->add_option("--frames", a->frames, "frames per scene (24 fps)")->check(CLI::Range(2, 100000));
     cmd->add_option("--seed", a->seed, "seed of the scene family");
-    cmd->add_option("--substeps", a->substeps, "simulator substeps of the guides (and of the dense strands unless "
-                                               "--dense-substeps); 16 converges (docs/simulator.md)")
+    cmd->add_option("--substeps", a->substeps, "simulator substeps of the dense reference (unless --dense-substeps) and "
+                                               "of the scenes' sim settings; 16 converges (docs/simulator.md). The guides "
+                                               "run at the converged count a bake picks (guides.substeps auto), printed per scene")
         ->check(CLI::Range(1, 1000))
         ->capture_default_str();
     cmd->add_option("--dense-substeps", a->denseSubsteps, "substeps of the dense reference simulation (0 = the "
