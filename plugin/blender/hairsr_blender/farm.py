@@ -294,14 +294,18 @@ class HAIRSR_OT_farm_submit(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class HAIRSR_OT_farm_status(bpy.types.Operator):
-    """Show `hairsr farm status` of the last farm job"""
-    bl_idname = "hairsr.farm_status"
-    bl_label = "Farm Status"
+class _OnFarmJob:
+    """Mixin of the operators on the scene's last farm job folder: available once there is one."""
 
     @classmethod
     def poll(cls, context):
         return bool(context.scene.hairsr.farm_job_dir)
+
+
+class HAIRSR_OT_farm_status(_OnFarmJob, bpy.types.Operator):
+    """Show `hairsr farm status` of the last farm job"""
+    bl_idname = "hairsr.farm_status"
+    bl_label = "Farm Status"
 
     def execute(self, context):
         s = context.scene.hairsr
@@ -320,14 +324,10 @@ class HAIRSR_OT_farm_status(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class HAIRSR_OT_farm_cancel(bpy.types.Operator):
+class HAIRSR_OT_farm_cancel(_OnFarmJob, bpy.types.Operator):
     """Stop every job of the last farm job folder (`hairsr farm cancel`)"""
     bl_idname = "hairsr.farm_cancel"
     bl_label = "Cancel Farm Job"
-
-    @classmethod
-    def poll(cls, context):
-        return bool(context.scene.hairsr.farm_job_dir)
 
     def execute(self, context):
         s = context.scene.hairsr
@@ -350,14 +350,10 @@ class HAIRSR_OT_farm_cancel(bpy.types.Operator):
         return {"FINISHED"}
 
 
-class HAIRSR_OT_farm_import(bpy.types.Operator):
+class HAIRSR_OT_farm_import(_OnFarmJob, bpy.types.Operator):
     """Import the merged cache of the last farm job as the dense hair"""
     bl_idname = "hairsr.farm_import"
     bl_label = "Import Farm Result"
-
-    @classmethod
-    def poll(cls, context):
-        return bool(context.scene.hairsr.farm_job_dir)
 
     def execute(self, context):
         s = context.scene.hairsr
