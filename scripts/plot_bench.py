@@ -228,10 +228,7 @@ def main(argv):
     labels.append("ground truth cost")
     fig.legend(entries, labels, loc="upper left", bbox_to_anchor=(1 - legend_w, 1 - 70.0 / size[1]), fontsize=8,
                frameon=False, title="method (variant)", title_fontsize=9, alignment="left")
-    try:
-        plot_csv.save_png(fig, a.output)
-    except plot_csv.CsvError as e:
-        plot_csv.fail(prog, str(e))
+    plot_csv.save_png_or_fail(fig, a.output, prog)
     return 0
 
 

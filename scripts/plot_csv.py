@@ -106,3 +106,11 @@ def save_png(fig, out, dpi=100):
 def fail(prog, message):
     print(f"{prog}: {message}", file=sys.stderr)
     sys.exit(1)
+
+
+def save_png_or_fail(fig, out, prog, dpi=100):
+    """save_png(), or the script's one-line error and exit status 1."""
+    try:
+        save_png(fig, out, dpi)
+    except CsvError as e:
+        fail(prog, str(e))

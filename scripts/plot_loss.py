@@ -143,10 +143,7 @@ def main(argv):
     bottom.set_title("validation RMS", fontsize=11)
     bottom.set_ylabel("RMS position error, mm (log)")
     bottom.set_xlabel("step")
-    try:
-        plot_csv.save_png(fig, a.output)
-    except plot_csv.CsvError as e:
-        plot_csv.fail(prog, str(e))
+    plot_csv.save_png_or_fail(fig, a.output, prog)
     return 0
 
 

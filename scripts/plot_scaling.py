@@ -61,6 +61,22 @@ def load(path):
     return data
 
 
+def finish_log_axes(ax, ylabel, title, xformat, yformat):
+    """Log-log axes over the dense strand count, labelled, gridded, with the legend."""
+    from matplotlib.ticker import NullFormatter  # matplotlib is imported only once main() found it
+
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.xaxis.set_major_formatter(xformat)
+    ax.yaxis.set_major_formatter(yformat)
+    ax.yaxis.set_minor_formatter(NullFormatter())
+    ax.set_xlabel("dense strands (log)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=11)
+    ax.grid(True, which="both", color="#e4e4e4", linewidth=0.6)
+    ax.legend(fontsize=9, frameon=False)
+
+
 def main(argv):
     ap = argparse.ArgumentParser(prog="plot_scaling.py", description="Draws ms/frame against dense strand count.")
     ap.add_argument("csv", help="CSV with strands,bake_ms_per_frame,sim_ms_per_frame[,bake_rss_mb,sim_rss_mb]")
@@ -102,16 +118,7 @@ def main(argv):
         if len(pts) > 1:
             ax.plot([xs[0], xs[-1]], [ys[0], ys[0] * xs[-1] / xs[0]], color=colour, linestyle="--", linewidth=1,
                     alpha=0.6, label=f"{name}: linear in strands", zorder=2)
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.xaxis.set_major_formatter(count)
-    ax.yaxis.set_major_formatter(plain)
-    ax.yaxis.set_minor_formatter(NullFormatter())
-    ax.set_xlabel("dense strands (log)")
-    ax.set_ylabel("ms per frame (log)")
-    ax.set_title("time per frame", fontsize=11)
-    ax.grid(True, which="both", color="#e4e4e4", linewidth=0.6)
-    ax.legend(fontsize=9, frameon=False)
+    finish_log_axes(ax, "ms per frame (log)", "time per frame", count, plain)
 
     if with_rss:
         ax = axes[1]
@@ -120,20 +127,8 @@ def main(argv):
             if pts:
                 ax.plot([p[0] for p in pts], [p[1] for p in pts], color=colour, marker=marker, linewidth=2,
                         markersize=6, label=name)
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.xaxis.set_major_formatter(count)
-        ax.yaxis.set_major_formatter(plain)
-        ax.yaxis.set_minor_formatter(NullFormatter())
-        ax.set_xlabel("dense strands (log)")
-        ax.set_ylabel("peak resident memory, MB (log)")
-        ax.set_title("peak memory", fontsize=11)
-        ax.grid(True, which="both", color="#e4e4e4", linewidth=0.6)
-        ax.legend(fontsize=9, frameon=False)
-    try:
-        plot_csv.save_png(fig, a.output)
-    except plot_csv.CsvError as e:
-        plot_csv.fail(prog, str(e))
+        finish_log_axes(ax, "peak resident memory, MB (log)", "peak memory", count, plain)
+    plot_csv.save_png_or_fail(fig, a.output, prog)
     return 0
 
 
