@@ -91,7 +91,7 @@ struct BakeStats {
     double writeMs = 0;                ///< inside the sink (writer thread) and its finish()
     double writeWaitMs = 0;            ///< the frame loop blocked on the writer
     double totalMs = 0;                ///< the whole run()
-    int postRounds = 0;                ///< post-process rounds, all frames
+    int postRounds = 0;                ///< post-process passes, summed over frames (per frame: the most any strand took)
     size_t samplesPushed = 0;          ///< samples moved out by collision projection, all frames
     int postNotConverged = 0;          ///< frames where lengths and collisions were not both met
     double maxLengthError = 0;         ///< worst |L - L0| / L0 of a segment after the post-process

@@ -184,6 +184,15 @@ uint64_t fileBytes(const fs::path& p) {
     return ec ? 0 : uint64_t(n);
 }
 
+/// Writes the page cache's dirty pages out (sync(2)) before a timed run, so that what earlier
+/// runs wrote (gigabytes of caches at 100k strands) is not flushed during it: the kernel would
+/// otherwise throttle the next run's writes and take CPU for them, and the figures would depend
+/// on the order the runs happen to take.
+void settleDisk() { ::sync(); }
+
+/// Writes of the write-only baseline; its figure is their median.
+constexpr int kWriteOnlyRuns = 3;
+
 void removeQuiet(const fs::path& p) {
     std::error_code ec;
     fs::remove(p, ec);
@@ -231,6 +240,7 @@ struct Runner {
         const fs::path log = out.parent_path() / (out.stem().string() + ".log");
         progress.info("bench: " + c.scene.name + ", " + std::to_string(c.scene.spec.strands) + " strands: " +
                       methodName(method) + " (" + variant + ") ...");
+        settleDisk();
         ChildRun r = runChild(bakeArgs(scene, out, method, model), log, progress);
         ++runsDone;
         if (r.ok)
@@ -297,35 +307,50 @@ struct Runner {
         opt.fps = c.data.desc.fps;
         opt.dateWritten = "bench";
         std::vector<int32_t> counts(rd.info().nVertices);
-        double ms = 0;
-        {
-            Stopwatch sw;
-            CurveCacheWriter w(out, counts, c.data.groom.widths, opt);
-            ms += sw.ms();
-            for (int f = 0; f < c.scene.spec.frames; ++f) {
-                // Distinct frames (identical samples would be stored as links); made untimed.
-                frame = base;
-                const float d = 1e-5f * float(f);
-                for (auto& p : frame) p.y += d;
-                // Velocities too, as every bake writes them: the same frames, not half of them.
-                velocity.assign(frame.size(), Vec3f(0.0f, 1e-5f * float(c.data.desc.fps), 0.0f));
-                for (size_t i = 0; i < velocity.size(); i += 7) velocity[i].x = d;
+        // The file system's cost of the same bytes varies from one write to the next on a
+        // shared machine (twice as much has been seen): the median of a few writes.
+        std::vector<double> runs;
+        uint64_t bytes = 0;
+        for (int run = 0; run < kWriteOnlyRuns; ++run) {
+            double ms = 0;
+            settleDisk();
+            {
+                Stopwatch sw;
+                CurveCacheWriter w(out, counts, c.data.groom.widths, opt);
+                ms += sw.ms();
+                for (int f = 0; f < c.scene.spec.frames; ++f) {
+                    // Distinct frames (identical samples would be stored as links); made untimed.
+                    frame = base;
+                    const float d = 1e-5f * float(f);
+                    for (auto& p : frame) p.y += d;
+                    // Velocities too, as every bake writes them: the same frames, not half of them.
+                    velocity.assign(frame.size(), Vec3f(0.0f, 1e-5f * float(c.data.desc.fps), 0.0f));
+                    for (size_t i = 0; i < velocity.size(); i += 7) velocity[i].x = d;
+                    sw.restart();
+                    w.writeFrame(frame.data(), velocity.data());
+                    ms += sw.ms();
+                }
                 sw.restart();
-                w.writeFrame(frame.data(), velocity.data());
+                w.finish();
                 ms += sw.ms();
             }
-            sw.restart();
-            w.finish();
-            ms += sw.ms();
+            runs.push_back(ms / c.scene.spec.frames);
+            bytes = fileBytes(out);
+            removeQuiet(out);
         }
+        std::vector<double> sorted = runs;
+        std::sort(sorted.begin(), sorted.end());
         BenchWriteOnly wo;
         wo.strands = c.scene.spec.strands;
         wo.frames = c.scene.spec.frames;
-        wo.msPerFrame = ms / c.scene.spec.frames;
-        wo.bytesWritten = fileBytes(out);
+        wo.msPerFrame = sorted[sorted.size() / 2];
+        wo.runsMsPerFrame = runs;
+        wo.bytesWritten = bytes;
         report.writeOnly.push_back(wo);
-        progress.info("bench:   just writing the frames: " + fmt("%.1f", wo.msPerFrame) + " ms/frame");
-        removeQuiet(out);
+        std::string each;
+        for (double r : runs) each += (each.empty() ? "" : ", ") + fmt("%.1f", r);
+        progress.info("bench:   just writing the frames: " + fmt("%.1f", wo.msPerFrame) + " ms/frame (median of " +
+                      each + ")");
     }
 
     void runSize(int sceneIndex, uint32_t strands, bool first, const fs::path& sceneRoot, BenchGroundTruth& gtChoice) {
@@ -576,8 +601,12 @@ std::string benchJson(const BenchReport& rep) {
                                 {"variant", s.variant}, {"reason", s.reason}});
     j["write_only"] = json::array();
     for (auto& w : rep.writeOnly)
+    {
+        json runs = json::array();
+        for (double r : w.runsMsPerFrame) runs.push_back(num(r));
         j["write_only"].push_back({{"strands", w.strands}, {"frames", w.frames}, {"ms_per_frame", num(w.msPerFrame)},
-                                   {"bytes_written", w.bytesWritten}});
+                                   {"runs_ms_per_frame", runs}, {"bytes_written", w.bytesWritten}});
+    }
     j["units"] = {{"pos_err_mean", "scene units (m)"}, {"pos_err_p95", "scene units (m)"},
                   {"pos_err_mean_rel", "fraction of the strand's rest length"},
                   {"len_err_mean", "fraction |L - L0| / L0"}, {"len_err_max", "fraction |L - L0| / L0"},
@@ -632,10 +661,15 @@ std::string benchMarkdown(const BenchReport& rep) {
         md << "\n";
     }
     if (!rep.writeOnly.empty()) {
-        md << "Just writing the frames (CurveCacheWriter fed precomputed positions and velocities, same disk):";
-        for (auto& w : rep.writeOnly)
-            md << " " << w.strands << " strands " << fmt("%.1f", w.msPerFrame) << " ms/frame ("
+        md << "Just writing the frames (CurveCacheWriter fed precomputed positions and velocities, same disk; every "
+              "timed run starts after sync(2); the median of "
+           << kWriteOnlyRuns << " writes):";
+        for (auto& w : rep.writeOnly) {
+            std::string each;
+            for (double r : w.runsMsPerFrame) each += (each.empty() ? "" : ", ") + fmt("%.1f", r);
+            md << " " << w.strands << " strands " << fmt("%.1f", w.msPerFrame) << " ms/frame (" << each << "; "
                << fmt("%.1f", double(w.bytesWritten) / w.frames / 1e6) << " MB/frame);";
+        }
         md << "\n\n";
     }
     for (auto& s : rep.skipped)

@@ -91,7 +91,8 @@ struct BenchGroundTruth {
 struct BenchWriteOnly {
     uint32_t strands = 0;
     int frames = 0;
-    double msPerFrame = 0;
+    double msPerFrame = 0;               ///< the median of runsMsPerFrame
+    std::vector<double> runsMsPerFrame;  ///< each write of the same frames (after sync(2))
     uint64_t bytesWritten = 0;
 };
 

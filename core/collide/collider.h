@@ -14,6 +14,8 @@
 
 namespace hairsr {
 
+struct DenseLevelSet;
+
 class Collider {
 public:
     virtual ~Collider() = default;
@@ -43,6 +45,12 @@ public:
     /// Approximate heap bytes of the shape (a level set's tree and dense copy); 0 when small
     /// or unknown.
     virtual size_t memoryBytes() const { return 0; }
+    /// The dense grid this collider's rest-frame signed distance reads, when it has one (a
+    /// mesh level set): wherever DenseLevelSet::query() answers, it gives what
+    /// restSignedDistance() gives, bit for bit, so a caller in a tight loop may ask it directly
+    /// (core/collide/collider_query.h). Null otherwise. Valid until the collider changes
+    /// (setFrame()).
+    virtual const DenseLevelSet* denseLevelSet() const { return nullptr; }
 
 protected:
     /// Signed distance in the collider's rest frame.

@@ -57,6 +57,9 @@ public:
     Vec3d deformationVelocity(const Vec3d& p) const override;
     /// Bounds of the current frame's mesh (world).
     Box3d restBounds() const override { return mState->levelSet->restBounds(); }
+    /// The current frame's grid (its level set has the identity transform, so its rest frame
+    /// is this collider's).
+    const DenseLevelSet* denseLevelSet() const override { return mState->levelSet->denseLevelSet(); }
 
     /// The current frame, or kRestFrame before the first setFrame().
     int frame() const { return mFrame; }

@@ -11,13 +11,13 @@
 #include <cmath>
 #include <limits>
 #include <mutex>
-#include <optional>
 #include <sstream>
 #include <unordered_map>
 #include <utility>
 #include <vector>
 
 #include "core/base/error.h"
+#include "core/collide/dense_level_set.h"
 
 namespace hairsr {
 
@@ -119,87 +119,67 @@ namespace {
 
 /// Above this many voxels the level set is queried in the sparse tree only (no dense copy).
 constexpr int64_t kMaxDenseVoxels = int64_t(32) << 20;  // 128 MiB of floats
+/// Cells per side of the dense copy's blocks with a lower bound (DenseLevelSet::blockMin): a head
+/// at 1/160 of its size has about 40^3 of them, 256 KiB, which stay in the cache.
+constexpr int kBlockCellsLog2 = 2;  // 4 cells
 
 class MeshLevelSetCollider : public Collider {
 public:
     MeshLevelSetCollider(openvdb::FloatGrid::Ptr grid, const Vec3d& origin, double voxel,
                          const Box3d& bounds)
-        : mGrid(std::move(grid)), mOrigin(origin), mVoxel(voxel), mBounds(bounds) {
-        mBackground = double(mGrid->background());
-        mSearch = mBounds;
-        const double pad = mBackground;
-        mSearch.min -= Vec3d(pad, pad, pad);
-        mSearch.max += Vec3d(pad, pad, pad);
+        : mGrid(std::move(grid)) {
+        mDense.origin = origin;
+        mDense.voxel = voxel;
+        mDense.bounds = bounds;
+        mDense.background = double(mGrid->background());
+        mDense.search = bounds;
+        const double pad = mDense.background;
+        mDense.search.min -= Vec3d(pad, pad, pad);
+        mDense.search.max += Vec3d(pad, pad, pad);
         buildDenseCopy();
+        mDense.buildBlockBounds(kBlockCellsLog2);
     }
 
-    Box3d restBounds() const override { return mBounds; }
-    size_t memoryBytes() const override { return size_t(mGrid->memUsage()) + mDense.size() * sizeof(float); }
+    Box3d restBounds() const override { return mDense.bounds; }
+    size_t memoryBytes() const override { return size_t(mGrid->memUsage()) + mDense.values.size() * sizeof(float); }
+    const DenseLevelSet* denseLevelSet() const override { return mDense.values.empty() ? nullptr : &mDense; }
 
     /// A new grid sharing this one's tree (its name and metadata are its own).
     openvdb::FloatGrid::Ptr shallowCopy() const { return mGrid->copy(); }
-    const Vec3d& origin() const { return mOrigin; }
-    double voxel() const { return mVoxel; }
+    const Vec3d& origin() const { return mDense.origin; }
+    double voxel() const { return mDense.voxel; }
 
 protected:
     double restSignedDistance(const Vec3d& pw, Vec3d* normal) const override {
-        // Far from the solid: the distance to the padded bounds is a safe lower bound.
-        Vec3d out(std::max({mSearch.min.x - pw.x, 0.0, pw.x - mSearch.max.x}),
-                  std::max({mSearch.min.y - pw.y, 0.0, pw.y - mSearch.max.y}),
-                  std::max({mSearch.min.z - pw.z, 0.0, pw.z - mSearch.max.z}));
-        const double outside = length(out);
-        if (outside > 0) {
-            if (normal) *normal = normalizedOr(pw - mBounds.center(), Vec3d(0, 1, 0));
-            return outside + mBackground;
-        }
-        // Index space of the grid (voxel centres at integer coordinates).
-        const Vec3d p = (pw - mOrigin) / mVoxel;
-        const double fx = std::floor(p.x), fy = std::floor(p.y), fz = std::floor(p.z);
-        const double tx = p.x - fx, ty = p.y - fy, tz = p.z - fz;
-        const int ix = int(fx), iy = int(fy), iz = int(fz);
-        // The sparse tree only where the dense copy does not reach (no copy, or round-off at
-        // its edge); an unregistered accessor is cheap to make and safe for concurrent reads.
-        std::optional<openvdb::tree::ValueAccessor<const openvdb::FloatTree, false>> acc;
+        double d;
+        if (mDense.query(pw, normal, d)) return d;
+        // The sparse tree where the dense copy does not reach (no copy, or round-off at its
+        // edge): the same interpolation, the corners read from the tree (the copy holds the
+        // tree's values, so both give the same answer where both can). An unregistered
+        // accessor is cheap to make and safe for concurrent reads.
+        openvdb::tree::ValueAccessor<const openvdb::FloatTree, false> acc(mGrid->constTree());
         auto at = [&](int i, int j, int k) {
-            if (const float* v = denseAt(i, j, k)) return double(*v);
-            if (!acc) acc.emplace(mGrid->constTree());
-            return double(acc->getValue(openvdb::Coord(i, j, k)));
+            if (const float* v = mDense.at(i, j, k)) return double(*v);
+            return double(acc.getValue(openvdb::Coord(i, j, k)));
         };
+        const Vec3d p = (pw - mDense.origin) / mDense.voxel;
+        const double fx = DenseLevelSet::floorInt(p.x), fy = DenseLevelSet::floorInt(p.y),
+                     fz = DenseLevelSet::floorInt(p.z);
+        const Vec3d t(p.x - fx, p.y - fy, p.z - fz);
+        const int ix = int(fx), iy = int(fy), iz = int(fz);
         double v[2][2][2];
-        if (const float* d0 = denseCell(ix, iy, iz)) {
-            // The 8 corners of the cell from the dense copy: strides mStrideX, mStrideY, 1.
-            for (int i = 0; i < 2; ++i)
-                for (int j = 0; j < 2; ++j) {
-                    const float* row = d0 + i * mStrideX + j * mStrideY;
-                    v[i][j][0] = double(row[0]);
-                    v[i][j][1] = double(row[1]);
-                }
-        } else {
-            for (int i = 0; i < 2; ++i)
-                for (int j = 0; j < 2; ++j)
-                    for (int k = 0; k < 2; ++k) v[i][j][k] = at(ix + i, iy + j, iz + k);
-        }
-        auto lerp = [](double a, double b, double t) { return a + (b - a) * t; };
-        const double x00 = lerp(v[0][0][0], v[1][0][0], tx), x10 = lerp(v[0][1][0], v[1][1][0], tx);
-        const double x01 = lerp(v[0][0][1], v[1][0][1], tx), x11 = lerp(v[0][1][1], v[1][1][1], tx);
-        const double y0 = lerp(x00, x10, ty), y1 = lerp(x01, x11, ty);
-        const double d = lerp(y0, y1, tz);
+        for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j)
+                for (int k = 0; k < 2; ++k) v[i][j][k] = at(ix + i, iy + j, iz + k);
+        Vec3d g;
+        d = DenseLevelSet::interpolate(v, t, normal ? &g : nullptr);
         if (normal) {
-            // Gradient of the trilinear interpolant.
-            const double gx = lerp(lerp(v[1][0][0] - v[0][0][0], v[1][1][0] - v[0][1][0], ty),
-                                   lerp(v[1][0][1] - v[0][0][1], v[1][1][1] - v[0][1][1], ty), tz);
-            const double gy = lerp(lerp(v[0][1][0] - v[0][0][0], v[1][1][0] - v[1][0][0], tx),
-                                   lerp(v[0][1][1] - v[0][0][1], v[1][1][1] - v[1][0][1], tx), tz);
-            const double gz = y1 - y0;
-            Vec3d g(gx, gy, gz);
             if (lengthSquared(g) < 1e-24) {
-                // Flat spot (a medial plane, or the background outside the band): fall back
-                // to central differences one voxel apart, then to the direction from the centre.
                 const int cx = int(std::lround(p.x)), cy = int(std::lround(p.y)), cz = int(std::lround(p.z));
-                g = Vec3d(at(cx + 1, cy, cz) - at(cx - 1, cy, cz), at(cx, cy + 1, cz) - at(cx, cy - 1, cz),
-                          at(cx, cy, cz + 1) - at(cx, cy, cz - 1));
+                g = DenseLevelSet::flatGradient(at(cx + 1, cy, cz), at(cx - 1, cy, cz), at(cx, cy + 1, cz),
+                                                at(cx, cy - 1, cz), at(cx, cy, cz + 1), at(cx, cy, cz - 1));
             }
-            *normal = normalizedOr(g, normalizedOr(pw - mBounds.center(), Vec3d(0, 1, 0)));
+            *normal = mDense.normalFrom(g, pw);
         }
         return d;
     }
@@ -207,55 +187,33 @@ protected:
 private:
     /// Copies the tree's values (active, inactive and background alike) over the search box
     /// into a dense array, so that a query reads 8 floats instead of walking the tree: the
-    /// answers are the same, bit for bit. The box covers every cell a point inside mSearch can
-    /// touch, plus one voxel for the central differences. Skipped for grids over
+    /// answers are the same, bit for bit. The box covers every cell a point inside the search
+    /// box can touch, plus one voxel for the central differences. Skipped for grids over
     /// kMaxDenseVoxels (those are queried in the tree).
     void buildDenseCopy() {
-        const Vec3d lo = (mSearch.min - mOrigin) / mVoxel, hi = (mSearch.max - mOrigin) / mVoxel;
+        DenseLevelSet& g = mDense;
+        const Vec3d lo = (g.search.min - g.origin) / g.voxel, hi = (g.search.max - g.origin) / g.voxel;
         const double nx = std::floor(hi.x) - std::floor(lo.x) + 4, ny = std::floor(hi.y) - std::floor(lo.y) + 4,
                      nz = std::floor(hi.z) - std::floor(lo.z) + 4;
         if (!(nx * ny * nz <= double(kMaxDenseVoxels))) return;
-        mLo = openvdb::Coord(int(std::floor(lo.x)) - 1, int(std::floor(lo.y)) - 1, int(std::floor(lo.z)) - 1);
-        mSize[0] = int(nx);
-        mSize[1] = int(ny);
-        mSize[2] = int(nz);
-        mStrideY = mSize[2];
-        mStrideX = int64_t(mSize[1]) * mSize[2];
-        mDense.resize(size_t(mStrideX) * size_t(mSize[0]));
+        const openvdb::Coord first(int(std::floor(lo.x)) - 1, int(std::floor(lo.y)) - 1, int(std::floor(lo.z)) - 1);
+        for (int a = 0; a < 3; ++a) g.lo[a] = first[a];
+        g.size[0] = int(nx);
+        g.size[1] = int(ny);
+        g.size[2] = int(nz);
+        g.strideY = g.size[2];
+        g.strideX = int64_t(g.size[1]) * g.size[2];
+        g.values.resize(size_t(g.strideX) * size_t(g.size[0]));
         openvdb::tree::ValueAccessor<const openvdb::FloatTree, false> acc(mGrid->constTree());
         size_t n = 0;
-        for (int i = 0; i < mSize[0]; ++i)
-            for (int j = 0; j < mSize[1]; ++j)
-                for (int k = 0; k < mSize[2]; ++k)
-                    mDense[n++] = acc.getValue(mLo.offsetBy(i, j, k));
-    }
-
-    /// The dense value at index (i, j, k), or null outside the copy.
-    const float* denseAt(int i, int j, int k) const {
-        const unsigned a = unsigned(i - mLo.x()), b = unsigned(j - mLo.y()), c = unsigned(k - mLo.z());
-        if (mDense.empty() || a >= unsigned(mSize[0]) || b >= unsigned(mSize[1]) || c >= unsigned(mSize[2]))
-            return nullptr;
-        return mDense.data() + a * mStrideX + b * mStrideY + c;
-    }
-    /// The corner (i, j, k) of a cell whose 8 corners all lie in the copy, or null.
-    const float* denseCell(int i, int j, int k) const {
-        const unsigned a = unsigned(i - mLo.x()), b = unsigned(j - mLo.y()), c = unsigned(k - mLo.z());
-        if (mDense.empty() || a >= unsigned(mSize[0] - 1) || b >= unsigned(mSize[1] - 1) ||
-            c >= unsigned(mSize[2] - 1))
-            return nullptr;
-        return mDense.data() + a * mStrideX + b * mStrideY + c;
+        for (int i = 0; i < g.size[0]; ++i)
+            for (int j = 0; j < g.size[1]; ++j)
+                for (int k = 0; k < g.size[2]; ++k)
+                    g.values[n++] = acc.getValue(first.offsetBy(i, j, k));
     }
 
     openvdb::FloatGrid::Ptr mGrid;
-    Vec3d mOrigin;      // rest-frame position of index (0,0,0)
-    double mVoxel;
-    Box3d mBounds;      // mesh bounds, rest frame
-    Box3d mSearch;      // bounds padded by the band
-    double mBackground;
-    std::vector<float> mDense;  // [mSize[0] x mSize[1] x mSize[2]] values from index mLo; z fastest
-    openvdb::Coord mLo;
-    int mSize[3] = {0, 0, 0};
-    int64_t mStrideX = 0, mStrideY = 0;
+    DenseLevelSet mDense;  // rest-frame geometry of the grid, and its dense copy
 };
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <chrono>
 
 #include "core/base/error.h"
+#include "core/collide/collider_query.h"
 #include "core/pipeline/colliders.h"
 
 namespace hairsr {
@@ -28,23 +29,8 @@ DenseFrames::DenseFrames(const SceneDesc& scene, const GroomSetup& groom, Collid
     if (mCollisions) {
         // Most dense samples lie far from every collider: a box test per collider (its rest
         // bounds carried to the frame, grown by the margin) answers them without a level-set
-        // lookup. Outside every box the distance to the nearest box is returned: a lower bound
-        // of the true distance that is above the margin, which is all the post-process needs.
-        ColliderSet* set = mColliders;
-        const double grow = 2.0 * mScene.sim.collisionMargin / mScene.metresPerUnit;
-        const std::vector<Box3d>* boxes = &mBoxes;
-        mSdf = [set, boxes, grow](const Vec3d& p, Vec3d* n) {
-            double lower = 1e300;
-            for (const Box3d& b : *boxes) {
-                if (b.empty()) return set->signedDistance(p, n);  // unbounded collider
-                const Vec3d q = cwiseMax(b.min - Vec3d(grow, grow, grow), cwiseMin(p, b.max + Vec3d(grow, grow, grow)));
-                const double d = distance(p, q);
-                if (d == 0) return set->signedDistance(p, n);
-                lower = std::min(lower, d + grow);
-            }
-            if (n) *n = Vec3d(0, 0, 1);
-            return lower;
-        };
+        // lookup (ColliderQuery::setBounds()).
+        mBoxGrow = 2.0 * mScene.sim.collisionMargin / mScene.metresPerUnit;
         // The spatial order of the strands, once per groom: the roots are bound to the scalp and
         // move rigidly with the head, so the rest roots' order is every frame's.
         mOrder = spatialOrder(groom.upres->dense().rest, groom.upres->denseOffsets());
@@ -100,11 +86,12 @@ std::vector<Vec3f> DenseFrames::postProcessed(int frame, std::vector<Vec3f> dens
     const Upres& up = *mUpres;
     auto tp = std::chrono::steady_clock::now();
     PostProcessReport report;
+    ColliderQuery query;
     if (mLengths || mCollisions) {
         if (mCollisions) {
             mColliders->setFrame(frame, progress);
             mColliders->setTransforms(colliderTransforms(mScene, frame));
-            mBoxes.clear();
+            std::vector<Box3d> boxes;
             for (size_t c = 0; c < mColliders->size(); ++c) {
                 const Collider& col = (*mColliders)[c];
                 const Box3d rb = col.restBounds();
@@ -113,15 +100,17 @@ std::vector<Vec3f> DenseFrames::postProcessed(int frame, std::vector<Vec3f> dens
                     for (int k = 0; k < 8; ++k)
                         wb.extend(col.transform().apply({k & 1 ? rb.max.x : rb.min.x, k & 2 ? rb.max.y : rb.min.y,
                                                          k & 4 ? rb.max.z : rb.min.z}));
-                mBoxes.push_back(wb);
+                boxes.push_back(wb);
             }
+            query = ColliderQuery(*mColliders);
+            query.setBounds(boxes, mBoxGrow);
         }
         PostProcessOptions po;
         po.lengths = mLengths;
         po.collisions = mCollisions;
         po.margin = mScene.sim.collisionMargin / mScene.metresPerUnit;
         if (!mOrder.empty()) po.order = &mOrder;
-        report = postProcess(dense, up.denseOffsets(), up.denseRestLengths(), mCollisions ? &mSdf : nullptr, po,
+        report = postProcess(dense, up.denseOffsets(), up.denseRestLengths(), mCollisions ? &query : nullptr, po,
                              progress);
     }
     if (stats) {

@@ -58,8 +58,7 @@ private:
     Method mMethod;
     SuperResolve mSr;
     bool mLengths = true, mCollisions = false;
-    SignedDistance mSdf;
-    std::vector<Box3d> mBoxes;  ///< world bounds of each collider at the current frame
+    double mBoxGrow = 0;  ///< scene units: the colliders' bounding boxes grow by this (collisions)
     std::vector<uint32_t> mOrder;  ///< [dense] spatial order of the rest roots (collisions only)
 };
 

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cmath>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -14,6 +15,7 @@
 
 #include "core/base/error.h"
 #include "core/base/progress.h"
+#include "core/collide/collider_query.h"
 
 namespace hairsr {
 
@@ -60,13 +62,27 @@ void forStrands(size_t n, Fn&& fn) {
     });
 }
 
+/// The smallest i < n with bad(i), or n: in parallel, the same answer on any thread count.
+template <typename Bad>
+size_t firstIndexWhere(size_t n, Bad&& bad) {
+    return tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, n, 1 << 14), n,
+        [&](const tbb::blocked_range<size_t>& r, size_t first) {
+            for (size_t i = r.begin(); i != r.end() && i < first; ++i)
+                if (bad(i)) return i;
+            return first;
+        },
+        [](size_t a, size_t b) { return std::min(a, b); });
+}
+
 /// Places point i at rest length from its parent: direction from the parent to `target`.
 inline Vec3d placeOnRay(const Vec3d& parent, const Vec3d& target, const Vec3d& fallback, double len) {
     return parent + normalizedOr(target - parent, fallback) * len;
 }
 
 /// Pushes a point out to SDF >= margin with a few gradient steps; returns true when moved.
-bool pushOut(Vec3d& p, const SignedDistance& sdf, double margin) {
+template <typename Sdf>
+bool pushOut(Vec3d& p, const Sdf& sdf, double margin) {
     bool moved = false;
     for (int k = 0; k < 4; ++k) {
         // Distance first: the gradient (costly for a level set) only for points inside.
@@ -112,73 +128,246 @@ struct StrandPass {
     size_t inside = 0;  ///< samples left with a signed distance below `margin - tolerance`
     double minDistance = 1e300;
     double maxLengthError = 0;
+    int passes = 0;          ///< passes run (the most over strands, in a total)
+    bool converged = true;   ///< lengths and collisions hold (for every strand, in a total)
 };
 
-/// One strand: follow-the-leader, with collision handling per particle when `sdf` is given.
-StrandPass projectStrand(Vec3f* pts, const float* rest, uint32_t n, const SignedDistance* sdf, double margin,
-                         double tolerance, double lipschitz) {
-    StrandPass out;
-    if (n < 2) return out;
-    Vec3d parent(pts[0]);
-    Vec3d prevDir = normalizedOr(Vec3d(pts[1]) - parent, Vec3d(0, 0, 1));
-    // A lower bound of the signed distance at the last placed sample (-inf: none). A sample
-    // placed at rest length `len` from it has at least that minus lipschitz * len (plus the
-    // float rounding of the stored parent): when that is already beyond the margin the sample
-    // would not be pushed, and its queries are skipped (it moves exactly as with them).
-    double bound = -1e300;
-    const bool canSkip = rest && sdf && lipschitz > 0;
-    for (uint32_t i = 1; i < n; ++i) {
-        const double len = rest ? double(rest[i]) : distance(Vec3d(pts[i]), Vec3d(pts[i - 1]));
-        Vec3d p = rest ? placeOnRay(parent, Vec3d(pts[i]), prevDir, len) : Vec3d(pts[i]);
-        if (canSkip) {
-            const double slack = 1e-6 * (1.0 + len + std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}));
-            const double lower = bound - lipschitz * (len + slack);
-            if (lower > margin) {
-                bound = lower;
-                if (len > 0) prevDir = normalizedOr(p - parent, prevDir);
-                pts[i] = Vec3f(p);
-                const double L = distance(Vec3d(pts[i]), parent);
-                out.maxLengthError = std::max(out.maxLengthError, len > 0 ? std::fabs(L - len) / len : L);
-                parent = Vec3d(pts[i]);
+/// A lower bound of the signed distance at `p` that is cheaper than asking it: none for a
+/// SignedDistance, the boxes and block minima of a ColliderQuery.
+inline double lowerBoundOf(const SignedDistance&, const Vec3d&) { return -1e300; }
+inline double lowerBoundOf(const ColliderQuery& q, const Vec3d& p) { return q.lowerBound(p); }
+
+/// True when asking a signed distance for its normal costs about nothing more than the distance:
+/// a ColliderQuery computes the gradient from the corner values the distance reads.
+template <typename Sdf>
+constexpr bool kNormalIsCheap = std::is_same_v<Sdf, ColliderQuery>;
+
+/// What every strand of a pass shares.
+template <typename Sdf>
+struct PassSettings {
+    const Sdf* sdf = nullptr;  ///< null: lengths only
+    double margin = 0, tolerance = 0, lipschitz = 0;
+    double lengthTolerance = 1;  ///< relative; a pass holds when every segment is within it
+    int maxPasses = 1;           ///< passes over a strand until it holds
+};
+
+/// One strand walked root to tip: follow-the-leader, with collision handling per particle when
+/// there is a signed distance. A strand's samples depend on each other (each is placed from its
+/// parent), and a sample pushed out of a collider is a long chain of queries, square roots and
+/// divisions that the processor must wait on. So a sample is placed in stages (begin(), then
+/// query() and lift() while it is inside, then finish()), and projectStrands() runs each stage
+/// for several strands in turn: their chains are independent and overlap in the processor. Each
+/// strand is computed exactly as it would be alone, so the order changes no bit.
+template <typename Sdf>
+class StrandWalker {
+public:
+    enum class Stage { Query, Lift, Finish };
+
+    void start(Vec3f* pts, const float* rest, uint32_t n) {
+        mPts = pts;
+        mRest = rest;
+        mN = n;
+        mI = 1;
+        mOut = StrandPass{};
+        if (n < 2) { mI = n; return; }
+        mParent = Vec3d(pts[0]);
+        mPrevDir = normalizedOr(Vec3d(pts[1]) - mParent, Vec3d(0, 0, 1));
+        mBound = -1e300;
+    }
+    bool done() const { return mI >= mN; }
+    const StrandPass& result() const { return mOut; }
+    Stage stage() const { return mStage; }
+
+    /// Places sample mI on the ray from its parent; decides whether it needs a query.
+    void begin(const PassSettings<Sdf>& ps) {
+        const uint32_t i = mI;
+        const Sdf* sdf = ps.sdf;
+        const double margin = ps.margin;
+        mLen = mRest ? double(mRest[i]) : distance(Vec3d(mPts[i]), Vec3d(mPts[i - 1]));
+        mP = mRest ? placeOnRay(mParent, Vec3d(mPts[i]), mPrevDir, mLen) : Vec3d(mPts[i]);
+        mQueried = false;
+        mStage = Stage::Finish;
+        if (!sdf) return;
+        // mBound: a lower bound of the signed distance at the last placed sample (-inf: none).
+        // A sample placed at rest length `len` from it has at least that minus lipschitz * len
+        // (plus the float rounding of the stored parent): when that is already beyond the
+        // margin the sample would not be pushed, and its queries are skipped (it moves exactly
+        // as with them). Else the collider's own cheap bound may tell (ColliderQuery: bounding
+        // boxes, block minima).
+        if (mRest && ps.lipschitz > 0) {
+            const double slack =
+                1e-6 * (1.0 + mLen + std::max({std::fabs(mP.x), std::fabs(mP.y), std::fabs(mP.z)}));
+            const double lower = mBound - ps.lipschitz * (mLen + slack);
+            if (lower > margin) { mBound = lower; return; }
+        }
+        const double lower = lowerBoundOf(*sdf, mP);
+        if (lower > margin) { mBound = lower; return; }
+        mQueried = true;
+        mK = 0;
+        mKnown = false;
+        mStage = Stage::Query;
+    }
+
+    /// Asks the signed distance at the sample; inside the margin, finds the point pushed out.
+    void query(const PassSettings<Sdf>& ps) {
+        const Sdf& sdf = *ps.sdf;
+        const double margin = ps.margin;
+        // Most samples are outside: ask for the distance alone (unless the normal comes for
+        // free). Once a sample was found inside, its next check asks for the gradient at once
+        // (a level set computes it from the same corner values), saving a query per push. A
+        // signed distance returns the same distance with or without the normal.
+        const int k = mK;
+        Vec3d nrm;
+        mD = sdf(mP, k > 0 || kNormalIsCheap<Sdf> ? &nrm : nullptr);
+        mKnown = true;
+        if (!(mD < margin)) { mStage = Stage::Finish; return; }
+        if (k == 0 && !kNormalIsCheap<Sdf>) mD = sdf(mP, &nrm);
+        if (k == 0) ++mOut.pushed;
+        mNormal = normalizedOr(nrm, Vec3d(0, 0, 1));
+        mQ = mP + mNormal * (margin - mD);
+        if (!mRest) {
+            pushOut(mP, sdf, margin);
+            mKnown = false;
+            mStage = Stage::Finish;
+            return;
+        }
+        mStage = Stage::Lift;
+    }
+
+    /// Lifts the sample above the plane of the pushed-out point, keeping its rest length.
+    void lift(const PassSettings<Sdf>& ps) {
+        Vec3d nq;
+        (*ps.sdf)(mQ, &nq);
+        mP = placeAbovePlane(mParent, mP, mQ, normalizedOr(nq, mNormal), mLen, mPrevDir);
+        mKnown = false;
+        mStage = ++mK < 8 ? Stage::Query : Stage::Finish;
+    }
+
+    /// Stores the sample and records what it left.
+    void finish(const PassSettings<Sdf>& ps) {
+        const uint32_t i = mI++;
+        const Vec3d p = mP;
+        if (mQueried) {
+            if (!mKnown) mD = (*ps.sdf)(Vec3d(Vec3f(p)), nullptr);
+            mBound = mD;
+            mOut.minDistance = std::min(mOut.minDistance, mD);
+            if (mD < ps.margin - ps.tolerance) ++mOut.inside;
+        }
+        if (mLen > 0) mPrevDir = normalizedOr(p - mParent, mPrevDir);
+        mPts[i] = Vec3f(p);
+        if (mRest) {
+            const double L = distance(Vec3d(mPts[i]), mParent);
+            mOut.maxLengthError = std::max(mOut.maxLengthError, mLen > 0 ? std::fabs(L - mLen) / mLen : L);
+        }
+        mParent = Vec3d(mPts[i]);  // follow the stored (float) point so lengths hold as stored
+    }
+
+private:
+    Vec3f* mPts = nullptr;
+    const float* mRest = nullptr;
+    uint32_t mN = 0, mI = 0;
+    Vec3d mParent, mPrevDir;
+    double mBound = -1e300;
+    StrandPass mOut;
+    // The sample being placed.
+    Stage mStage = Stage::Finish;
+    double mLen = 0, mD = 0;
+    Vec3d mP, mQ, mNormal;
+    int mK = 0;
+    bool mQueried = false, mKnown = false;
+};
+
+/// Adds one strand's pass to a running total.
+inline void accumulate(StrandPass& acc, const StrandPass& one) {
+    acc.pushed += one.pushed;
+    acc.inside += one.inside;
+    acc.minDistance = std::min(acc.minDistance, one.minDistance);
+    acc.maxLengthError = std::max(acc.maxLengthError, one.maxLengthError);
+    acc.passes = std::max(acc.passes, one.passes);
+    acc.converged = acc.converged && one.converged;
+}
+
+/// Strands `strand(k)` for k in [begin, end), kLanes at a time, each stage of a sample run for
+/// every lane in turn (StrandWalker); returns their total. A strand whose pass left a sample
+/// inside the margin or a segment off its rest length gets another pass, up to ps.maxPasses
+/// (each strand is independent, so one that holds is not walked again). `rest` may be null (no
+/// length projection).
+template <typename Sdf, typename StrandOf>
+StrandPass projectStrands(size_t begin, size_t end, StrandOf&& strand, std::vector<Vec3f>& positions,
+                          const std::vector<uint32_t>& offsets, const float* rest, const PassSettings<Sdf>& ps) {
+    using Walker = StrandWalker<Sdf>;
+    constexpr int kLanes = 8;
+    Walker lane[kLanes];
+    bool live[kLanes];
+    size_t strandOf[kLanes];
+    int passes[kLanes];
+    size_t pushed[kLanes];
+    StrandPass total;
+    size_t next = begin;
+    auto startOn = [&](int l, size_t s) {
+        lane[l].start(positions.data() + offsets[s], rest ? rest + offsets[s] : nullptr, offsets[s + 1] - offsets[s]);
+    };
+    auto load = [&](int l) {
+        while (next < end) {
+            const size_t s = strand(next++);
+            startOn(l, s);
+            strandOf[l] = s;
+            passes[l] = 1;
+            pushed[l] = 0;
+            if (!lane[l].done()) return true;
+        }
+        return false;
+    };
+    int active = 0;
+    for (int l = 0; l < kLanes; ++l) active += (live[l] = load(l));
+    while (active > 0) {
+        for (int l = 0; l < kLanes; ++l)
+            if (live[l]) lane[l].begin(ps);
+        for (bool busy = true; busy;) {
+            busy = false;
+            for (int l = 0; l < kLanes; ++l)
+                if (live[l] && lane[l].stage() == Walker::Stage::Query) { lane[l].query(ps); busy = true; }
+            for (int l = 0; l < kLanes; ++l)
+                if (live[l] && lane[l].stage() == Walker::Stage::Lift) { lane[l].lift(ps); busy = true; }
+        }
+        for (int l = 0; l < kLanes; ++l) {
+            if (!live[l]) continue;
+            lane[l].finish(ps);
+            if (!lane[l].done()) continue;
+            // The pass measured what it left: each sample was placed after its parent, so its
+            // length and signed distance are final for this pass.
+            StrandPass one = lane[l].result();
+            pushed[l] += one.pushed;
+            one.converged = (!rest || one.maxLengthError <= ps.lengthTolerance) &&
+                            (!ps.sdf || one.minDistance >= ps.margin - ps.tolerance);
+            if (!one.converged && passes[l] < ps.maxPasses) {
+                ++passes[l];
+                startOn(l, strandOf[l]);
                 continue;
             }
+            one.pushed = pushed[l];
+            one.passes = passes[l];
+            accumulate(total, one);
+            if (!load(l)) { live[l] = false; --active; }
         }
-        if (sdf) {
-            double d = 0;
-            bool known = false;  // d is the distance at the final p
-            for (int k = 0; k < 8; ++k) {
-                // Most samples are outside: ask for the distance alone. Once a sample was found
-                // inside, its next check asks for the gradient at once (a level set computes it
-                // from the same corner values), saving a query per push. A SignedDistance
-                // returns the same distance with or without the normal.
-                Vec3d nrm;
-                d = (*sdf)(p, k > 0 ? &nrm : nullptr);
-                known = true;
-                if (!(d < margin)) break;
-                if (k == 0) d = (*sdf)(p, &nrm);
-                if (k == 0) ++out.pushed;
-                nrm = normalizedOr(nrm, Vec3d(0, 0, 1));
-                Vec3d q = p + nrm * (margin - d);
-                if (!rest) { pushOut(p, *sdf, margin); known = false; break; }
-                Vec3d nq;
-                (*sdf)(q, &nq);
-                p = placeAbovePlane(parent, p, q, normalizedOr(nq, nrm), len, prevDir);
-                known = false;
-            }
-            if (!known) d = (*sdf)(Vec3d(Vec3f(p)), nullptr);
-            bound = d;
-            out.minDistance = std::min(out.minDistance, d);
-            if (d < margin - tolerance) ++out.inside;
-        }
-        if (len > 0) prevDir = normalizedOr(p - parent, prevDir);
-        pts[i] = Vec3f(p);
-        if (rest) {
-            const double L = distance(Vec3d(pts[i]), parent);
-            out.maxLengthError = std::max(out.maxLengthError, len > 0 ? std::fabs(L - len) / len : L);
-        }
-        parent = Vec3d(pts[i]);  // follow the stored (float) point so lengths hold as stored
     }
-    return out;
+    return total;
+}
+
+/// Every non-root sample with a signed distance below `margin` pushed out (pushOut()).
+template <typename Sdf>
+size_t pushOutAll(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets, const Sdf& sdf,
+                  double margin) {
+    std::atomic<size_t> pushed{0};
+    forStrands(offsets.size() - 1, [&](size_t s) {
+        size_t local = 0;
+        for (uint32_t i = offsets[s] + 1; i < offsets[s + 1]; ++i) {
+            Vec3d p(positions[i]);
+            if (pushOut(p, sdf, margin)) { positions[i] = Vec3f(p); ++local; }
+        }
+        pushed += local;
+    });
+    return pushed;
 }
 
 /// Spreads the low 10 bits of v so that there are two zero bits between each.
@@ -226,9 +415,9 @@ std::vector<uint32_t> spatialOrder(const std::vector<Vec3f>& positions, const st
 void lengthProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
                       const std::vector<float>& restLengths) {
     checkLayout(positions, offsets, &restLengths, "length projection");
-    forStrands(offsets.size() - 1, [&](size_t s) {
-        (void)projectStrand(positions.data() + offsets[s], restLengths.data() + offsets[s],
-                            offsets[s + 1] - offsets[s], nullptr, 0, 0, 0);
+    PassSettings<SignedDistance> ps;  // one pass: every segment at its rest length
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, offsets.size() - 1, 64), [&](const tbb::blocked_range<size_t>& r) {
+        (void)projectStrands(r.begin(), r.end(), [](size_t k) { return k; }, positions, offsets, restLengths.data(), ps);
     });
 }
 
@@ -236,16 +425,7 @@ size_t collisionProjection(std::vector<Vec3f>& positions, const std::vector<uint
                            const SignedDistance& sdf, double margin) {
     checkLayout(positions, offsets, nullptr, "collision projection");
     if (!sdf) return 0;
-    std::atomic<size_t> pushed{0};
-    forStrands(offsets.size() - 1, [&](size_t s) {
-        size_t local = 0;
-        for (uint32_t i = offsets[s] + 1; i < offsets[s + 1]; ++i) {
-            Vec3d p(positions[i]);
-            if (pushOut(p, sdf, margin)) { positions[i] = Vec3f(p); ++local; }
-        }
-        pushed += local;
-    });
-    return pushed;
+    return pushOutAll(positions, offsets, sdf, margin);
 }
 
 double maxLengthError(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
@@ -265,25 +445,31 @@ double maxLengthError(const std::vector<Vec3f>& positions, const std::vector<uin
         [](double a, double b) { return std::max(a, b); });
 }
 
-PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
-                              const std::vector<float>& restLengths, const SignedDistance* sdf,
-                              const PostProcessOptions& options, Progress* progress) {
+namespace {
+
+/// postProcess() for any signed distance callable as `(*sdf)(p, normal)`; `hasSdf`: it is set
+/// (a SignedDistance may be empty).
+template <typename Sdf>
+PostProcessReport postProcessWith(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                                  const std::vector<float>& restLengths, const Sdf* sdf, bool hasSdf,
+                                  const PostProcessOptions& options, Progress* progress) {
     options.validate();
     PostProcessReport rep;
     rep.lengthsRun = options.lengths && !restLengths.empty();
-    rep.collisionsRun = options.collisions && sdf && *sdf;
+    rep.collisionsRun = options.collisions && sdf && hasSdf;
     checkLayout(positions, offsets, rep.lengthsRun ? &restLengths : nullptr, "post-process");
-    if (rep.lengthsRun)
-        for (size_t i = 0; i < restLengths.size(); ++i)
-            if (!(restLengths[i] >= 0 && std::isfinite(restLengths[i])))
-                throw ValueError("post-process: rest length of point " + std::to_string(i) +
-                                 " is negative or not finite");
-    for (size_t i = 0; i < positions.size(); ++i)
-        if (!isFinite(positions[i]))
-            throw ValueError("post-process: point " + std::to_string(i) + " is not finite");
+    if (rep.lengthsRun) {
+        const size_t bad = firstIndexWhere(restLengths.size(), [&](size_t i) {
+            return !(restLengths[i] >= 0 && std::isfinite(restLengths[i]));
+        });
+        if (bad < restLengths.size())
+            throw ValueError("post-process: rest length of point " + std::to_string(bad) + " is negative or not finite");
+    }
+    const size_t bad = firstIndexWhere(positions.size(), [&](size_t i) { return !isFinite(positions[i]); });
+    if (bad < positions.size()) throw ValueError("post-process: point " + std::to_string(bad) + " is not finite");
     const size_t n = offsets.size() - 1;
     if (!rep.lengthsRun && !rep.collisionsRun) return rep;
-    const SignedDistance* query = rep.collisionsRun ? sdf : nullptr;
+    const Sdf* query = rep.collisionsRun ? sdf : nullptr;
 
     // The state left behind: smallest signed distance and samples still too close.
     auto measureDistances = [&]() {
@@ -304,7 +490,6 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
                 return a;
             });
     };
-    auto lengthsHold = [&](double err) { return err <= options.lengthTolerance; };
 
     // Only the signed-distance queries profit from a spatial order; lengths alone run in
     // file order (contiguous memory).
@@ -323,54 +508,65 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
         own = spatialOrder(positions, offsets);
         order = &own;
     }
-    rep.converged = false;
-    for (int it = 0; it < options.maxIterations; ++it) {
-        checkCancelled(progress);
-        StrandPass total = tbb::parallel_reduce(
-            tbb::blocked_range<size_t>(0, n, 64), StrandPass{},
-            [&](const tbb::blocked_range<size_t>& r, StrandPass acc) {
-                for (size_t k = r.begin(); k != r.end(); ++k) {
-                    const size_t s = order ? (*order)[k] : k;
-                    StrandPass one = projectStrand(positions.data() + offsets[s],
-                                                   rep.lengthsRun ? restLengths.data() + offsets[s] : nullptr,
-                                                   offsets[s + 1] - offsets[s], query, options.margin,
-                                                   options.collisionTolerance, options.sdfLipschitz);
-                    acc.pushed += one.pushed;
-                    acc.inside += one.inside;
-                    acc.minDistance = std::min(acc.minDistance, one.minDistance);
-                    acc.maxLengthError = std::max(acc.maxLengthError, one.maxLengthError);
-                }
-                return acc;
-            },
-            [](StrandPass a, const StrandPass& b) {
-                a.pushed += b.pushed;
-                a.inside += b.inside;
-                a.minDistance = std::min(a.minDistance, b.minDistance);
-                a.maxLengthError = std::max(a.maxLengthError, b.maxLengthError);
-                return a;
-            });
-        rep.samplesPushed += total.pushed;
-        rep.iterations = it + 1;
-        // The pass measured what it left: each sample was placed after its parent, so its
-        // length and signed distance are final for this pass.
-        rep.maxLengthError = rep.lengthsRun ? total.maxLengthError : 0;
-        if (query) {
-            rep.minSignedDistance = total.minDistance;
-            rep.samplesInside = total.inside;
-        }
-        bool ok = (!rep.lengthsRun || lengthsHold(rep.maxLengthError)) &&
-                  (!query || rep.minSignedDistance >= options.margin - options.collisionTolerance);
-        reportProgress(progress, "post-process", it + 1, options.maxIterations);
-        if (ok) { rep.converged = true; break; }
+    PassSettings<Sdf> ps;
+    ps.sdf = query;
+    ps.margin = options.margin;
+    ps.tolerance = options.collisionTolerance;
+    ps.lipschitz = options.sdfLipschitz;
+    ps.lengthTolerance = rep.lengthsRun ? options.lengthTolerance : 1e300;
+    ps.maxPasses = options.maxIterations;
+    checkCancelled(progress);
+    const StrandPass total = tbb::parallel_reduce(
+        tbb::blocked_range<size_t>(0, n, 64), StrandPass{},
+        [&](const tbb::blocked_range<size_t>& r, StrandPass acc) {
+            accumulate(acc, projectStrands(
+                                r.begin(), r.end(), [&](size_t k) { return order ? size_t((*order)[k]) : k; },
+                                positions, offsets, rep.lengthsRun ? restLengths.data() : nullptr, ps));
+            return acc;
+        },
+        [](StrandPass a, const StrandPass& b) {
+            accumulate(a, b);
+            return a;
+        });
+    rep.samplesPushed = total.pushed;
+    rep.iterations = std::max(1, total.passes);
+    rep.maxLengthError = rep.lengthsRun ? total.maxLengthError : 0;
+    if (query) {
+        rep.minSignedDistance = total.minDistance;
+        rep.samplesInside = total.inside;
     }
+    rep.converged = total.converged;
+    reportProgress(progress, "post-process", 1, 1);
     if (!rep.converged && query) {
-        rep.samplesPushed += collisionProjection(positions, offsets, *query, options.margin);
+        rep.samplesPushed += pushOutAll(positions, offsets, *query, options.margin);
         const StrandPass left = measureDistances();
         rep.minSignedDistance = left.minDistance;
         rep.samplesInside = left.inside;
         if (rep.lengthsRun) rep.maxLengthError = maxLengthError(positions, offsets, restLengths);
     }
     return rep;
+}
+
+}  // namespace
+
+PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                              const std::vector<float>& restLengths, const SignedDistance* sdf,
+                              const PostProcessOptions& options, Progress* progress) {
+    return postProcessWith(positions, offsets, restLengths, sdf, sdf && *sdf, options, progress);
+}
+
+PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                              const std::vector<float>& restLengths, std::nullptr_t,
+                              const PostProcessOptions& options, Progress* progress) {
+    return postProcess(positions, offsets, restLengths, static_cast<const SignedDistance*>(nullptr), options,
+                       progress);
+}
+
+PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                              const std::vector<float>& restLengths, const ColliderQuery* colliders,
+                              const PostProcessOptions& options, Progress* progress) {
+    return postProcessWith(positions, offsets, restLengths, colliders, colliders && !colliders->empty(), options,
+                           progress);
 }
 
 }  // namespace hairsr

@@ -6,6 +6,7 @@
 // until both hold within tolerance. Roots are kinematic (attached to the scalp) and never moved.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -16,6 +17,7 @@
 namespace hairsr {
 
 class Progress;
+class ColliderQuery;
 
 /// Signed distance in scene units at a world point (negative inside); writes the outward unit
 /// gradient to `normal` when non-null. Must be thread-safe (called from parallel loops).
@@ -41,7 +43,7 @@ struct PostProcessOptions {
     double margin = 0;              ///< scene units: samples are kept at SDF >= margin
     double lengthTolerance = 1e-4;  ///< relative: |L - L0| <= tol * L0 per segment (+ round-off)
     double collisionTolerance = 1e-6; ///< scene units: SDF >= margin - tol counts as outside
-    int maxIterations = 4;          ///< length + collision rounds, >= 1
+    int maxIterations = 4;          ///< length + collision passes over a strand, >= 1
     /// The signed distance changes by at most this factor times the distance moved (1 for an
     /// exact distance; a trilinear level set stays below sqrt(3), and the box bound of
     /// core/pipeline/dense_frames.cpp is 1). Samples placed at rest length from a parent that is
@@ -58,7 +60,7 @@ struct PostProcessOptions {
 };
 
 struct PostProcessReport {
-    int iterations = 0;             ///< rounds run
+    int iterations = 0;             ///< the most passes any strand took
     bool converged = true;          ///< both conditions hold within tolerance
     bool lengthsRun = false, collisionsRun = false;
     double maxLengthError = 0;      ///< max over segments of |L - L0| / L0 (absolute for L0 = 0)
@@ -84,15 +86,30 @@ void lengthProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>
 size_t collisionProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
                            const SignedDistance& sdf, double margin);
 
-/// Length and collision projection interleaved per particle, repeated until both hold within
-/// tolerance or maxIterations; when they still do not, a last collision pass leaves every sample
-/// outside (lengths then hold only approximately; converged = false). A stage is skipped when
+/// Length and collision projection interleaved per particle. A strand whose pass leaves a sample
+/// inside the margin or a segment off its rest length gets another pass, up to maxIterations
+/// passes; strands that hold are not walked again. When some strand still does not hold, a last
+/// collision pass leaves every sample outside (its lengths then hold only approximately;
+/// converged = false). A stage is skipped when
 /// disabled, `restLengths` is empty (lengths) or `sdf` is null/empty (collisions). With collisions,
 /// strands are visited in the spatial (Morton) order of their roots, so that neighbouring queries
 /// hit the same voxels in the cache; every strand is processed alone, so results do not depend
 /// on the order or on the thread count. Throws Cancelled through `progress`.
 PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
                               const std::vector<float>& restLengths, const SignedDistance* sdf,
+                              const PostProcessOptions& options = {}, Progress* progress = nullptr);
+
+/// The same with a ColliderSet's inlined query (core/collide/collider_query.h) as the signed
+/// distance, the form the bake uses: the same positions as postProcess() with a SignedDistance
+/// that answers as the query does, computed without a function call per sample. Null or empty:
+/// no collision stage.
+PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                              const std::vector<float>& restLengths, const ColliderQuery* colliders,
+                              const PostProcessOptions& options = {}, Progress* progress = nullptr);
+
+/// Lengths only (no collision stage): postProcess(..., (const SignedDistance*)nullptr, ...).
+PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                              const std::vector<float>& restLengths, std::nullptr_t,
                               const PostProcessOptions& options = {}, Progress* progress = nullptr);
 
 /// Strand indices sorted by the Morton code of their roots (positions [points], `offsets`

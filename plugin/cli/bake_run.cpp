@@ -115,7 +115,7 @@ BakeOutcome runBakeRequest(const BakeRequest& rq, CliProgress& progress) {
     t.add("write", s.writeMs, "ms");
     t.add("write wait", s.writeWaitMs, "ms");
     if (!sim) {
-        t.add("post-process rounds", s.postRounds, "");
+        t.add("post-process passes", s.postRounds, "");
         t.add("samples pushed out", double(s.samplesPushed), "");
         t.add("frames not converged", s.postNotConverged, "");
         t.add("worst length error", 100 * s.maxLengthError, "%");

@@ -4,6 +4,8 @@
 // end to end (JSON schema and sane metrics), and the command line's exit codes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -276,6 +278,11 @@ TEST(BenchRun, TinyBenchEndToEnd) {
     EXPECT_TRUE(srSeen);
     ASSERT_EQ(j["write_only"].size(), 1u);
     EXPECT_GT(j["write_only"][0]["ms_per_frame"].get<double>(), 0);
+    // The write-only figure is the median of its writes.
+    std::vector<double> runs = j["write_only"][0]["runs_ms_per_frame"].get<std::vector<double>>();
+    ASSERT_EQ(runs.size(), 3u);
+    std::sort(runs.begin(), runs.end());
+    EXPECT_EQ(runs[1], j["write_only"][0]["ms_per_frame"].get<double>());
     // The frame loop's cost, read from each child's --stats: its set-up (load, colliders, scalp
     // and guides, model) is taken out, so the loop is below the end-to-end figure.
     for (auto& [k, r] : byMethod) {

@@ -10,7 +10,11 @@
 
 #include "core/base/error.h"
 #include "core/base/progress.h"
+#include "core/collide/analytic.h"
+#include "core/collide/collider_query.h"
+#include "core/collide/mesh_level_set.h"
 #include "core/upres/post_process.h"
+#include "tests/core/collide/mesh_shapes.h"
 #include "tests/core/scalp/test_geometry.h"
 
 using namespace hairsr;
@@ -271,6 +275,16 @@ struct CountingBumpySdf {
     }
 };
 
+/// Two post-processes of the same input that must agree: pushes, passes, length errors, what
+/// was left inside.
+void expectSameOutcome(const PostProcessReport& a, const PostProcessReport& b) {
+    EXPECT_EQ(a.samplesPushed, b.samplesPushed);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.maxLengthError, b.maxLengthError);
+    EXPECT_EQ(a.samplesInside, b.samplesInside);
+    EXPECT_EQ(a.converged, b.converged);
+}
+
 bool sameBits(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
     if (a.size() != b.size()) return false;
     for (size_t i = 0; i < a.size(); ++i)
@@ -299,11 +313,7 @@ TEST(PostProcess, SkippingQueriesOfFarSamplesChangesNoPositionAndIsThreadIndepen
     const size_t skipQueries = queries.exchange(0);
     EXPECT_GT(ra.samplesPushed, 100u);
     EXPECT_TRUE(sameBits(a.positions, b.positions));
-    EXPECT_EQ(ra.samplesPushed, rb.samplesPushed);
-    EXPECT_EQ(ra.iterations, rb.iterations);
-    EXPECT_EQ(ra.maxLengthError, rb.maxLengthError);
-    EXPECT_EQ(ra.samplesInside, rb.samplesInside);
-    EXPECT_EQ(ra.converged, rb.converged);
+    expectSameOutcome(ra, rb);
     EXPECT_LT(skipQueries, everyQueries * 9 / 10) << "far samples must not be queried";
     std::vector<std::vector<Vec3f>> byThreads;
     for (int threads : {1, 2}) {
@@ -339,4 +349,51 @@ TEST(PostProcess, AGivenStrandOrderChangesNoResultAndMustBeAPermutation) {
     std::vector<uint32_t> shortOrder(order.begin(), order.end() - 1);
     opt.order = &shortOrder;
     EXPECT_THROW(postProcess(b.positions, b.offsets, b.rest, &sdf, opt), ValueError);
+}
+
+TEST(PostProcess, TheInlinedColliderQueryMovesEverySampleAsTheSetDoes) {
+    // The bake's form (a ColliderQuery with bounding boxes and block minima, normals asked at
+    // once) against the plain one (a SignedDistance calling ColliderSet::signedDistance, every
+    // skip but the Lipschitz one off): the same bits, pushes, rounds and length errors; and the
+    // same on 1 and 2 threads.
+    ColliderSet set;
+    set.add(makeMeshCollider(test::icosphere({0, 0, 0}, 1.0, 3), 0.04));
+    set.add(std::make_unique<CapsuleCollider>(Vec3d(0, -1.9, 0), Vec3d(0, -0.9, 0), 0.35));
+    RigidTransform t;
+    t.rotation = Quatd::fromAxisAngle(Vec3d(0.3, 1.0, 0.2), 0.4);
+    t.translation = Vec3d(0.01, -0.02, 0.015);
+    set.setTransforms({t, t});
+    const Polylines input = headStrands(800, 24, 21);
+    PostProcessOptions opt;
+    opt.margin = 0.01;
+    SignedDistance exact = [&set](const Vec3d& p, Vec3d* n) { return set.signedDistance(p, n); };
+    ColliderQuery query(set);
+    std::vector<Box3d> boxes;
+    for (size_t c = 0; c < set.size(); ++c) {
+        const Box3d rb = set[c].restBounds();
+        Box3d wb;
+        for (int k = 0; k < 8; ++k)
+            wb.extend(t.apply({k & 1 ? rb.max.x : rb.min.x, k & 2 ? rb.max.y : rb.min.y, k & 4 ? rb.max.z : rb.min.z}));
+        boxes.push_back(wb);
+    }
+    query.setBounds(boxes, 2 * opt.margin);
+    Polylines a = input, b = input;
+    const PostProcessReport ra = postProcess(a.positions, a.offsets, a.rest, &exact, opt);
+    const PostProcessReport rb = postProcess(b.positions, b.offsets, b.rest, &query, opt);
+    EXPECT_GT(ra.samplesPushed, 1000u);
+    EXPECT_TRUE(sameBits(a.positions, b.positions));
+    expectSameOutcome(ra, rb);
+    EXPECT_EQ(ra.minSignedDistance, rb.minSignedDistance);
+    for (int threads : {1, 2}) {
+        tbb::global_control c(tbb::global_control::max_allowed_parallelism, size_t(threads));
+        Polylines x = input;
+        postProcess(x.positions, x.offsets, x.rest, &query, opt);
+        EXPECT_TRUE(sameBits(x.positions, b.positions)) << threads << " threads";
+    }
+    // No collider: the lengths alone, as with no signed distance.
+    Polylines c = input, d = input;
+    const ColliderQuery none;
+    postProcess(c.positions, c.offsets, c.rest, &none, opt);
+    postProcess(d.positions, d.offsets, d.rest, static_cast<const SignedDistance*>(nullptr), opt);
+    EXPECT_TRUE(sameBits(c.positions, d.positions));
 }
