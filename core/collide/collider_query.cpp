@@ -5,6 +5,16 @@
 
 namespace hairsr {
 
+Box3d worldBounds(const Collider& collider) {
+    const Box3d rb = collider.restBounds();
+    Box3d wb;
+    if (rb.empty()) return wb;
+    for (int k = 0; k < 8; ++k)
+        wb.extend(collider.transform().apply(
+            {k & 1 ? rb.max.x : rb.min.x, k & 2 ? rb.max.y : rb.min.y, k & 4 ? rb.max.z : rb.min.z}));
+    return wb;
+}
+
 ColliderQuery::ColliderQuery(const ColliderSet& set) : mSet(&set) {
     mEntries.reserve(set.size());
     for (size_t i = 0; i < set.size(); ++i) {

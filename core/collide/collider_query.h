@@ -24,6 +24,10 @@
 
 namespace hairsr {
 
+/// The bounds of a collider at its current transform: its rest bounds' 8 corners carried to the
+/// world, boxed; empty when the collider is unbounded (Collider::restBounds() empty).
+Box3d worldBounds(const Collider& collider);
+
 class ColliderQuery {
 public:
     ColliderQuery() = default;
@@ -52,7 +56,7 @@ public:
             if (inside(b, p)) {
                 d = one(mEntries[i], p, normal ? &n : nullptr);
             } else {
-                d = distance(p, cwiseMax(b.min, cwiseMin(p, b.max))) + mGrow;
+                d = boxLowerBound(b, p);
                 n = Vec3d(0, 0, 1);
             }
             if (d < best) { best = d; bestN = n; }
@@ -72,7 +76,7 @@ public:
             const Entry& e = mEntries[i];
             double d;
             if (mBoxed && !inside(mGrown[i], p)) {
-                d = distance(p, cwiseMax(mGrown[i].min, cwiseMin(p, mGrown[i].max))) + mGrow;
+                d = boxLowerBound(mGrown[i], p);
             } else if (e.grid && !e.grid->blockMin.empty()) {
                 const Vec3d r = e.restFromWorld.apply(p);
                 d = e.grid->lowerBound(r);
@@ -86,6 +90,11 @@ public:
     }
 
 private:
+    /// For `p` outside the grown box `b`: the distance to it plus the growth, a lower bound of
+    /// the distance to the collider inside.
+    double boxLowerBound(const Box3d& b, const Vec3d& p) const {
+        return distance(p, cwiseMax(b.min, cwiseMin(p, b.max))) + mGrow;
+    }
     static bool inside(const Box3d& b, const Vec3d& p) {
         return p.x >= b.min.x && p.x <= b.max.x && p.y >= b.min.y && p.y <= b.max.y && p.z >= b.min.z &&
                p.z <= b.max.z;

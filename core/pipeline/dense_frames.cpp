@@ -92,16 +92,7 @@ std::vector<Vec3f> DenseFrames::postProcessed(int frame, std::vector<Vec3f> dens
             mColliders->setFrame(frame, progress);
             mColliders->setTransforms(colliderTransforms(mScene, frame));
             std::vector<Box3d> boxes;
-            for (size_t c = 0; c < mColliders->size(); ++c) {
-                const Collider& col = (*mColliders)[c];
-                const Box3d rb = col.restBounds();
-                Box3d wb;
-                if (!rb.empty())
-                    for (int k = 0; k < 8; ++k)
-                        wb.extend(col.transform().apply({k & 1 ? rb.max.x : rb.min.x, k & 2 ? rb.max.y : rb.min.y,
-                                                         k & 4 ? rb.max.z : rb.min.z}));
-                boxes.push_back(wb);
-            }
+            for (size_t c = 0; c < mColliders->size(); ++c) boxes.push_back(worldBounds((*mColliders)[c]));
             query = ColliderQuery(*mColliders);
             query.setBounds(boxes, mBoxGrow);
         }

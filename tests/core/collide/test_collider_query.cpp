@@ -98,14 +98,7 @@ TEST(ColliderQuery, LowerBoundsHoldAndAnswerMostPointsAwayFromTheSurface) {
 TEST(ColliderQuery, BoundingBoxesAreExactBelowTheirMargin) {
     ColliderSet set = headSet();
     std::vector<Box3d> boxes;
-    for (size_t c = 0; c < set.size(); ++c) {
-        const Box3d rb = set[c].restBounds();
-        Box3d wb;
-        for (int k = 0; k < 8; ++k)
-            wb.extend(set[c].transform().apply({k & 1 ? rb.max.x : rb.min.x, k & 2 ? rb.max.y : rb.min.y,
-                                                k & 4 ? rb.max.z : rb.min.z}));
-        boxes.push_back(wb);
-    }
+    for (size_t c = 0; c < set.size(); ++c) boxes.push_back(worldBounds(set[c]));
     ColliderQuery q(set);
     const double grow = 0.05;
     q.setBounds(boxes, grow);

@@ -369,13 +369,7 @@ TEST(PostProcess, TheInlinedColliderQueryMovesEverySampleAsTheSetDoes) {
     SignedDistance exact = [&set](const Vec3d& p, Vec3d* n) { return set.signedDistance(p, n); };
     ColliderQuery query(set);
     std::vector<Box3d> boxes;
-    for (size_t c = 0; c < set.size(); ++c) {
-        const Box3d rb = set[c].restBounds();
-        Box3d wb;
-        for (int k = 0; k < 8; ++k)
-            wb.extend(t.apply({k & 1 ? rb.max.x : rb.min.x, k & 2 ? rb.max.y : rb.min.y, k & 4 ? rb.max.z : rb.min.z}));
-        boxes.push_back(wb);
-    }
+    for (size_t c = 0; c < set.size(); ++c) boxes.push_back(worldBounds(set[c]));
     query.setBounds(boxes, 2 * opt.margin);
     Polylines a = input, b = input;
     const PostProcessReport ra = postProcess(a.positions, a.offsets, a.rest, &exact, opt);
