@@ -232,6 +232,7 @@ struct Runner {
             a.push_back("--threads");
             a.push_back(std::to_string(o.threads));
         }
+        if (o.cachedWrites) a.push_back("--cached-writes");
         return a;
     }
 
@@ -306,6 +307,7 @@ struct Runner {
         CurveCacheOptions opt;
         opt.fps = c.data.desc.fps;
         opt.dateWritten = "bench";
+        opt.bypassPageCache = !o.cachedWrites;
         std::vector<int32_t> counts(rd.info().nVertices);
         // The file system's cost of the same bytes varies from one write to the next on a
         // shared machine (twice as much has been seen): the median of a few writes.

@@ -42,6 +42,9 @@ struct BenchOptions {
     bool keep = false;               ///< keep the work folder (scenes, caches, logs)
     int threads = 0;                 ///< passed to every hairsr-bake (0 = all cores)
     bool writeOnly = true;           ///< also time just writing the frames (per size)
+    /// Every write through the page cache, in the bakes (hairsr-bake --cached-writes) and in the
+    /// write-only baseline; default: their samples go around it (CurveCacheOptions).
+    bool cachedWrites = false;
     std::filesystem::path bakeExe;   ///< empty: hairsr-bake beside the running executable
     MetricsOptions metrics;
     std::string command;             ///< the command line, for the report

@@ -3,6 +3,7 @@
 // distances everywhere, in scene units, in the collider's rest frame.
 #pragma once
 
+#include "core/collide/analytic_shape.h"
 #include "core/collide/collider.h"
 
 namespace hairsr {
@@ -12,16 +13,18 @@ namespace hairsr {
 class SphereCollider : public Collider {
 public:
     SphereCollider(const Vec3d& center, double radius);
-    const Vec3d& center() const { return mCenter; }
-    double radius() const { return mRadius; }
+    const Vec3d& center() const { return mShape.a; }
+    double radius() const { return mShape.radius; }
     Box3d restBounds() const override;
+    const AnalyticShape* analyticShape() const override { return &mShape; }
 
 protected:
-    double restSignedDistance(const Vec3d& p, Vec3d* normal) const override;
+    double restSignedDistance(const Vec3d& p, Vec3d* normal) const override {
+        return mShape.signedDistance(p, normal);
+    }
 
 private:
-    Vec3d mCenter;
-    double mRadius;
+    AnalyticShape mShape;
 };
 
 /// The set of points within `radius` scene units of the segment [a, b] (rest frame). a == b
@@ -30,13 +33,15 @@ class CapsuleCollider : public Collider {
 public:
     CapsuleCollider(const Vec3d& a, const Vec3d& b, double radius);
     Box3d restBounds() const override;
+    const AnalyticShape* analyticShape() const override { return &mShape; }
 
 protected:
-    double restSignedDistance(const Vec3d& p, Vec3d* normal) const override;
+    double restSignedDistance(const Vec3d& p, Vec3d* normal) const override {
+        return mShape.signedDistance(p, normal);
+    }
 
 private:
-    Vec3d mA, mB;
-    double mRadius;
+    AnalyticShape mShape;
 };
 
 }  // namespace hairsr

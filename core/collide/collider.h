@@ -14,6 +14,7 @@
 
 namespace hairsr {
 
+struct AnalyticShape;
 struct DenseLevelSet;
 
 class Collider {
@@ -51,6 +52,9 @@ public:
     /// (core/collide/collider_query.h). Null otherwise. Valid until the collider changes
     /// (setFrame()).
     virtual const DenseLevelSet* denseLevelSet() const { return nullptr; }
+    /// The sphere or capsule this collider is (analytic_shape.h), whose signedDistance() is
+    /// restSignedDistance(), bit for bit; null for other colliders.
+    virtual const AnalyticShape* analyticShape() const { return nullptr; }
 
 protected:
     /// Signed distance in the collider's rest frame.

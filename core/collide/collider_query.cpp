@@ -21,6 +21,10 @@ ColliderQuery::ColliderQuery(const ColliderSet& set) : mSet(&set) {
         Entry e;
         e.collider = &set[i];
         e.grid = e.collider->denseLevelSet();
+        if (const AnalyticShape* s = e.collider->analyticShape()) {
+            e.analytic = true;
+            e.shape = *s;
+        }
         e.worldFromRest = e.collider->transform();
         e.restFromWorld = e.worldFromRest.inverse();  // as Collider::setTransform() keeps it
         mEntries.push_back(e);
@@ -51,7 +55,7 @@ void ColliderQuery::setBounds(const std::vector<Box3d>& worldBoxes, double grow)
 
 size_t ColliderQuery::inlined() const {
     size_t n = 0;
-    for (const Entry& e : mEntries) n += e.grid != nullptr;
+    for (const Entry& e : mEntries) n += e.grid != nullptr || e.analytic;
     return n;
 }
 

@@ -3,8 +3,9 @@
 // collider's transforms and, for a level set, its dense grid) whose query is inline, so that the
 // post-process asks it millions of times a frame without a std::function, a virtual call and a
 // transform call per sample. It answers what ColliderSet::signedDistance() answers, bit for
-// bit (tests/core/collide/test_collider_query.cpp); colliders without a dense grid (analytic
-// shapes, a grid too large to copy) are asked through their virtual query.
+// bit (tests/core/collide/test_collider_query.cpp). Spheres and capsules are answered inline
+// too (analytic_shape.h); other colliders (a level set too large to copy) through their virtual
+// query.
 //
 // Optional bounding boxes (DenseFrames): one world box per collider, grown by `grow`. A collider
 // whose grown box does not hold the point answers the distance to the box plus `grow` instead of
@@ -19,6 +20,7 @@
 #include <vector>
 
 #include "core/base/vec.h"
+#include "core/collide/analytic_shape.h"
 #include "core/collide/collider_set.h"
 #include "core/collide/dense_level_set.h"
 
@@ -41,29 +43,15 @@ public:
     void setBounds(const std::vector<Box3d>& worldBoxes, double grow);
 
     bool empty() const { return mSet == nullptr || mEntries.empty(); }
-    /// Colliders answered from their dense grid without a virtual call.
+    /// Colliders answered without a virtual call (a dense grid, a sphere or a capsule).
     size_t inlined() const;
 
     /// Signed distance at world point `p`, scene units (negative inside); writes the outward
     /// unit normal to `normal` when non-null. Thread-safe.
-    double operator()(const Vec3d& p, Vec3d* normal) const {
-        if (!mBoxed) return unionDistance(p, normal);
-        double best = std::numeric_limits<double>::infinity();
-        Vec3d n, bestN(0, 0, 1);
-        for (size_t i = 0; i < mEntries.size(); ++i) {
-            const Box3d& b = mGrown[i];
-            double d;
-            if (inside(b, p)) {
-                d = one(mEntries[i], p, normal ? &n : nullptr);
-            } else {
-                d = boxLowerBound(b, p);
-                n = Vec3d(0, 0, 1);
-            }
-            if (d < best) { best = d; bestN = n; }
-        }
-        if (normal) *normal = bestN;
-        return best;
-    }
+    double operator()(const Vec3d& p, Vec3d* normal) const { return nearest(p, normal, nullptr); }
+    /// As above, and the index of the collider that gave the answer to `which` (the first with
+    /// the smallest, as ColliderSet::signedDistance() has it; -1 for an empty set).
+    double operator()(const Vec3d& p, Vec3d* normal, int* which) const { return nearest(p, normal, which); }
 
     /// A lower bound of operator()'s distance at `p`, from the colliders' bounding boxes and
     /// their grids' block bounds (DenseLevelSet::lowerBound()) alone: a read or two of small
@@ -103,22 +91,40 @@ private:
     struct Entry {
         const Collider* collider = nullptr;
         const DenseLevelSet* grid = nullptr;  ///< null: ask the collider
+        bool analytic = false;                ///< answered by `shape`
+        AnalyticShape shape;
         RigidTransform restFromWorld, worldFromRest;
     };
 
-    /// The minimum over the colliders, as ColliderSet::signedDistance() takes it.
-    double unionDistance(const Vec3d& p, Vec3d* normal) const {
+    /// The minimum over the colliders, as ColliderSet::signedDistance() takes it; with boxes,
+    /// a collider whose box does not hold `p` gives the box's lower bound.
+    double nearest(const Vec3d& p, Vec3d* normal, int* which) const {
         double best = std::numeric_limits<double>::infinity();
+        int bestIndex = -1;
         Vec3d n, bestN;
-        for (const Entry& e : mEntries) {
-            const double d = one(e, p, normal ? &n : nullptr);
-            if (d < best) { best = d; bestN = n; }
+        if (mBoxed) bestN = Vec3d(0, 0, 1);
+        for (size_t i = 0; i < mEntries.size(); ++i) {
+            double d;
+            if (!mBoxed || inside(mGrown[i], p)) {
+                d = one(mEntries[i], p, normal ? &n : nullptr);
+            } else {
+                d = boxLowerBound(mGrown[i], p);
+                n = Vec3d(0, 0, 1);
+            }
+            if (d < best) { best = d; bestIndex = int(i); bestN = n; }
         }
         if (normal) *normal = bestN;
+        if (which) *which = bestIndex;
         return best;
     }
     /// One collider, as Collider::signedDistance() asks it.
     static double one(const Entry& e, const Vec3d& p, Vec3d* normal) {
+        if (e.analytic) {
+            Vec3d n;
+            const double d = e.shape.signedDistance(e.restFromWorld.apply(p), normal ? &n : nullptr);
+            if (normal) *normal = e.worldFromRest.applyVector(n);
+            return d;
+        }
         if (e.grid) {
             Vec3d n;
             double d;

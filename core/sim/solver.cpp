@@ -23,6 +23,7 @@
 #endif
 
 #include "core/base/error.h"
+#include "core/collide/collider_query.h"
 #include "core/sim/hair_grid.h"
 
 namespace hairsr {
@@ -249,6 +250,10 @@ struct Solver::Impl {
     bool easeChecked = false;
     RigidTransform root;
     ColliderSet* colliders = nullptr;
+    // The colliders as posed in the current substep, queried inline (collider_query.h), each
+    // behind its box grown by the margin: below the margin, where a contact is made, it answers
+    // what the set answers, bit for bit.
+    ColliderQuery colliderQuery;
     std::unique_ptr<tbb::task_arena> arena;
     HairGrid grid;
     // Shape stage in packs of kPackLanes strands (see ShapePack): rest data in lane-major order.
@@ -558,6 +563,12 @@ void Solver::Impl::substep(const RigidTransform& rootT, double dt, double ease,
     c.tNow = time + dt;
     c.hairHair = P.hairHair && (P.hairFriction > 0 || P.hairRepulsion > 0);
     c.collide = colliders && !colliders->empty();
+    if (c.collide) {
+        colliderQuery = ColliderQuery(*colliders);
+        std::vector<Box3d> boxes(colliders->size());
+        for (size_t i = 0; i < boxes.size(); ++i) boxes[i] = worldBounds((*colliders)[i]);
+        colliderQuery.setBounds(boxes, margin);
+    }
     c.dragFactor = 1.0 / (1.0 + P.drag * dt);
     c.keep = std::pow(P.damping, 1.0 / P.substeps);
     c.dftl = P.constraintIterations == 0;
@@ -750,7 +761,7 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
                 for (int k = 0; k < tries; ++k) {
                     Vec3d n;
                     int which;
-                    const double d = colliders->signedDistance(q, &n, &which);
+                    const double d = colliderQuery(q, &n, &which);
                     if (!(d < margin)) {
                         if (k == 0 && eased) easing[i] = 0;  // out: an ordinary point again
                         break;

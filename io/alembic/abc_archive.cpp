@@ -357,7 +357,7 @@ struct ArchiveWriter::Impl {
 };
 
 ArchiveWriter::ArchiveWriter(const std::filesystem::path& path, const std::string& archiveMeta,
-                             int32_t releaseVersion)
+                             int32_t releaseVersion, bool bypassPageCache)
     : mImpl(std::make_unique<Impl>()) {
     QuietHdf5 quiet;
     Impl& m = *mImpl;
@@ -365,7 +365,7 @@ ArchiveWriter::ArchiveWriter(const std::filesystem::path& path, const std::strin
     {
         // The module's POSIX driver: an abandoned file can then be closed without writing
         // (discardWrites in the destructor).
-        Hid fapl(m.check(writerFapl(), "set up file access"));
+        Hid fapl(m.check(writerFapl(bypassPageCache), "set up file access"));
         m.file = Hid(H5Fcreate(m.fileName.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl));
         m.check(m.file.get(), "create the file");
     }

@@ -45,9 +45,10 @@ public:
     using Handle = int;
 
     /// Creates (truncates) `file`. `archiveMeta` is the /ABC `.prop.meta` text (not written
-    /// when empty); `releaseVersion` goes to `abc_release_version`.
+    /// when empty); `releaseVersion` goes to `abc_release_version`. `bypassPageCache`: large
+    /// writes go around the page cache where the file system allows it (direct_write.h).
     ArchiveWriter(const std::filesystem::path& file, const std::string& archiveMeta,
-                  int32_t releaseVersion = 10812);
+                  int32_t releaseVersion = 10812, bool bypassPageCache = false);
     ArchiveWriter(const ArchiveWriter&) = delete;
     ArchiveWriter& operator=(const ArchiveWriter&) = delete;
     /// Closes the HDF5 file if close() did not run (the file is then incomplete).

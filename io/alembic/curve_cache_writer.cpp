@@ -46,8 +46,8 @@ public:
 template <typename Archive>
 class SinkOf final : public Sink {
 public:
-    SinkOf(const std::filesystem::path& file, const std::string& meta)
-        : mA(file, meta, abc::kAlembicReleaseVersion) {}
+    SinkOf(const std::filesystem::path& file, const std::string& meta, bool bypassPageCache)
+        : mA(file, meta, abc::kAlembicReleaseVersion, bypassPageCache) {}
     uint32_t addUniformTimeSampling(double tps, double start) override {
         return mA.addUniformTimeSampling(tps, start);
     }
@@ -291,9 +291,11 @@ CurveCacheWriter::CurveCacheWriter(const std::filesystem::path& path,
     meta += std::string(";") + abc::kVersionMetaKey + "=" + HAIRSR_VERSION;
 
     if (m.opt.format == CacheFormat::Ogawa)
-        m.archive = std::make_unique<SinkOf<abc::OgawaArchiveWriter>>(m.atomic.tempPath(), meta);
+        m.archive = std::make_unique<SinkOf<abc::OgawaArchiveWriter>>(m.atomic.tempPath(), meta,
+                                                                   m.opt.bypassPageCache);
     else
-        m.archive = std::make_unique<SinkOf<abc::ArchiveWriter>>(m.atomic.tempPath(), meta);
+        m.archive = std::make_unique<SinkOf<abc::ArchiveWriter>>(m.atomic.tempPath(), meta,
+                                                                   m.opt.bypassPageCache);
     Sink& a = *m.archive;
     const uint32_t ts =
         exactTime ? a.addUniformTimeSampling(m.opt.timePerSample, m.opt.startTime)

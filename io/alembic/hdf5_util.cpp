@@ -2,6 +2,10 @@
 // Owned HDF5 ids and the HDF5 error-stack text used in IoError / FormatError messages.
 #include "io/alembic/hdf5_util.h"
 
+#include <new>
+
+#include "io/alembic/direct_write.h"
+
 #include <H5FDpublic.h>
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -62,13 +66,14 @@ struct PosixFile {
     ino_t ino;
     bool writable;
     bool discard;  // discardWrites(): writes and truncation succeed without touching the file
+    DirectWriter* direct;  // writes (large ones around the page cache); null when read-only
 };
 
 void pushError(const char* func, H5E_minor_t minor, const char* what) {
     H5Epush2(H5E_DEFAULT, __FILE__, func, __LINE__, H5E_ERR_CLS, H5E_VFL, minor, "%s", what);
 }
 
-H5FD_t* posixOpen(const char* name, unsigned flags, bool allowWrite) {
+H5FD_t* posixOpen(const char* name, unsigned flags, bool allowWrite, bool bypassPageCache) {
     const bool write = (flags & (H5F_ACC_RDWR | H5F_ACC_TRUNC | H5F_ACC_CREAT | H5F_ACC_EXCL)) != 0;
     if (write && !allowWrite) {
         pushError("posixOpen", H5E_BADVALUE, "the hairsr read-only driver cannot write");
@@ -104,18 +109,31 @@ H5FD_t* posixOpen(const char* name, unsigned flags, bool allowWrite) {
     f->dev = st.st_dev;
     f->ino = st.st_ino;
     f->writable = write;
+    if (write) {
+        f->direct = new (std::nothrow) DirectWriter(fd, bypassPageCache);
+        if (!f->direct) {
+            ::close(fd);
+            std::free(f);
+            pushError("posixOpen", H5E_CANTALLOC, "out of memory");
+            return nullptr;
+        }
+    }
     return &f->pub;
 }
 
 H5FD_t* readOpen(const char* name, unsigned flags, hid_t, haddr_t) {
-    return posixOpen(name, flags, false);
+    return posixOpen(name, flags, false, false);
 }
 H5FD_t* writeOpen(const char* name, unsigned flags, hid_t, haddr_t) {
-    return posixOpen(name, flags, true);
+    return posixOpen(name, flags, true, false);
+}
+H5FD_t* directWriteOpen(const char* name, unsigned flags, hid_t, haddr_t) {
+    return posixOpen(name, flags, true, true);
 }
 
 herr_t posixClose(H5FD_t* file) {
     auto* f = reinterpret_cast<PosixFile*>(file);
+    delete f->direct;  // before the descriptor it writes through
     const int rc = ::close(f->fd);
     const bool discard = f->discard;
     std::free(f);
@@ -213,16 +231,9 @@ herr_t posixWrite(H5FD_t* file, H5FD_mem_t, hid_t, haddr_t addr, size_t size, co
         pushError("posixWrite", H5E_OVERFLOW, "write at an address outside the file");
         return -1;
     }
-    const auto* in = static_cast<const unsigned char*>(buf);
-    size_t done = 0;
-    while (done < size) {
-        const ssize_t n = ::pwrite(f->fd, in + done, size - done, off_t(addr + done));
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-            pushError("posixWrite", H5E_WRITEERROR, n < 0 ? std::strerror(errno) : "nothing written");
-            return -1;
-        }
-        done += size_t(n);
+    if (!f->direct->writeAt(buf, size, uint64_t(addr))) {
+        pushError("posixWrite", H5E_WRITEERROR, std::strerror(errno));
+        return -1;
     }
     if (addr + size > f->eof) f->eof = addr + size;
     return 0;
@@ -242,15 +253,17 @@ herr_t posixTruncate(H5FD_t* file, hid_t, hbool_t) {
 struct Driver {
     const char* name;
     bool write;
+    bool direct;
     hid_t id = H5I_INVALID_HID;
     H5FD_class_t cls;
 };
-Driver gRead{"hairsr_safe_read", false, H5I_INVALID_HID, {}};
-Driver gWrite{"hairsr_posix_write", true, H5I_INVALID_HID, {}};
+Driver gRead{"hairsr_safe_read", false, false, H5I_INVALID_HID, {}};
+Driver gWrite{"hairsr_posix_write", true, false, H5I_INVALID_HID, {}};
+Driver gDirectWrite{"hairsr_direct_write", true, true, H5I_INVALID_HID, {}};
 
 herr_t terminateDrivers() {
     // HDF5 is shutting down (H5close or exit): register again if it restarts.
-    gRead.id = gWrite.id = H5I_INVALID_HID;
+    gRead.id = gWrite.id = gDirectWrite.id = H5I_INVALID_HID;
     return 0;
 }
 
@@ -263,7 +276,7 @@ hid_t driverId(Driver& d) {
     d.cls.maxaddr = haddr_t(INT64_MAX);
     d.cls.fc_degree = H5F_CLOSE_WEAK;
     d.cls.terminate = terminateDrivers;
-    d.cls.open = d.write ? writeOpen : readOpen;
+    d.cls.open = !d.write ? readOpen : d.direct ? directWriteOpen : writeOpen;
     d.cls.close = posixClose;
     d.cls.cmp = posixCmp;
     d.cls.query = d.write ? writeQuery : readQuery;
@@ -295,13 +308,14 @@ hid_t faplWith(Driver& d) {
 }  // namespace
 
 hid_t safeReadFapl() { return faplWith(gRead); }
-hid_t writerFapl() { return faplWith(gWrite); }
+hid_t writerFapl(bool bypassPageCache) { return faplWith(bypassPageCache ? gDirectWrite : gWrite); }
 
 bool discardWrites(hid_t file) {
-    if (gWrite.id < 0) return false;
+    if (gWrite.id < 0 && gDirectWrite.id < 0) return false;
     hid_t fapl = H5Fget_access_plist(file);
     if (fapl < 0) return false;
-    const bool ours = H5Pget_driver(fapl) == gWrite.id;
+    const hid_t driver = H5Pget_driver(fapl);
+    const bool ours = driver >= 0 && (driver == gWrite.id || driver == gDirectWrite.id);
     void* handle = nullptr;
     const bool ok = ours && H5Fget_vfd_handle(file, fapl, &handle) >= 0 && handle;
     H5Pclose(fapl);

@@ -469,7 +469,8 @@ struct OgawaArchiveWriter::Impl {
     size_t written = 0, shared = 0;
     bool closed = false;
 
-    explicit Impl(const std::filesystem::path& file) : fileName(file.string()), out(file) {}
+    Impl(const std::filesystem::path& file, bool bypassPageCache)
+        : fileName(file.string()), out(file, bypassPageCache) {}
 
     WProperty& prop(Handle h) {
         if (h < 0 || size_t(h) >= props.size())
@@ -687,8 +688,9 @@ struct OgawaArchiveWriter::Impl {
 };
 
 OgawaArchiveWriter::OgawaArchiveWriter(const std::filesystem::path& file,
-                                       const std::string& archiveMeta, int32_t libraryVersion)
-    : mImpl(std::make_unique<Impl>(file)) {
+                                       const std::string& archiveMeta, int32_t libraryVersion,
+                                       bool bypassPageCache)
+    : mImpl(std::make_unique<Impl>(file, bypassPageCache)) {
     Impl& m = *mImpl;
     m.archiveMeta = archiveMeta;
     const int32_t fileVersion = 0;

@@ -117,8 +117,10 @@ class OgawaArchiveWriter {
 public:
     using Handle = int;
 
+    /// `bypassPageCache`: large writes go around the page cache where the file system allows
+    /// it (direct_write.h).
     OgawaArchiveWriter(const std::filesystem::path& file, const std::string& archiveMeta,
-                       int32_t libraryVersion = 10812);
+                       int32_t libraryVersion = 10812, bool bypassPageCache = false);
     OgawaArchiveWriter(const OgawaArchiveWriter&) = delete;
     OgawaArchiveWriter& operator=(const OgawaArchiveWriter&) = delete;
     ~OgawaArchiveWriter();

@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "core/base/error.h"
+#include "io/alembic/direct_write.h"
 
 namespace hairsr::abc::ogawa {
 
@@ -183,9 +184,10 @@ std::vector<uint8_t> Reader::data(uint64_t ref, uint64_t maxBytes, const std::st
 // ---------------------------------------------------------------------------------------------
 // Writer
 
-Writer::Writer(const std::filesystem::path& file) : mName(file.string()) {
+Writer::Writer(const std::filesystem::path& file, bool bypassPageCache) : mName(file.string()) {
     mFile = std::fopen(mName.c_str(), "wb");
     if (!mFile) throw IoError(mName + ": cannot create: " + std::strerror(errno));
+    mDirect = std::make_unique<DirectWriter>(fileno(mFile), bypassPageCache);
     // Sample blocks are large and written once: a big buffer keeps the syscalls few.
     std::setvbuf(mFile, nullptr, _IOFBF, 1 << 20);
     uint8_t h[kHeaderBytes] = {};
@@ -197,6 +199,7 @@ Writer::Writer(const std::filesystem::path& file) : mName(file.string()) {
 }
 
 Writer::~Writer() {
+    mDirect.reset();  // before the descriptor it writes through
     if (mFile) std::fclose(mFile);
 }
 
@@ -207,7 +210,16 @@ void Writer::fail(const std::string& what) const {
 void Writer::write(const void* bytes, size_t n) {
     if (n == 0) return;
     if (!mFile) throw IoError(mName + ": write after the archive was closed");
-    if (std::fwrite(bytes, 1, n, mFile) != n) fail("write failed at offset " + std::to_string(mPos));
+    if (n >= DirectWriter::kMinDirectBytes && mDirect->directEnabled()) {
+        // A sample block: what the stream holds first, then the block at its offset, and the
+        // stream moved past it.
+        if (std::fflush(mFile) != 0) fail("write failed at offset " + std::to_string(mPos));
+        if (!mDirect->writeAt(bytes, n, mPos)) fail("write failed at offset " + std::to_string(mPos));
+        if (std::fseek(mFile, long(mPos + n), SEEK_SET) != 0)
+            fail("seek failed at offset " + std::to_string(mPos + n));
+    } else if (std::fwrite(bytes, 1, n, mFile) != n) {
+        fail("write failed at offset " + std::to_string(mPos));
+    }
     mPos += n;
 }
 
@@ -246,6 +258,7 @@ void Writer::finish(uint64_t root) {
     const uint8_t frozen = kFrozen;
     writeAt(5, &frozen, 1);
     if (std::fflush(mFile) != 0) fail("flush failed");
+    mDirect.reset();
     std::FILE* f = mFile;
     mFile = nullptr;
     if (std::fclose(f) != 0) fail("close failed");

@@ -19,6 +19,10 @@
 #include <string>
 #include <vector>
 
+namespace hairsr::abc {
+class DirectWriter;
+}
+
 namespace hairsr::abc::ogawa {
 
 constexpr uint64_t kDataBit = 0x8000000000000000ull;
@@ -85,7 +89,9 @@ private:
 /// write fails.
 class Writer {
 public:
-    explicit Writer(const std::filesystem::path& file);
+    /// Creates (truncates) `file`. `bypassPageCache`: large data blocks go around the page
+    /// cache where the file system allows it (direct_write.h).
+    explicit Writer(const std::filesystem::path& file, bool bypassPageCache = false);
     Writer(const Writer&) = delete;
     Writer& operator=(const Writer&) = delete;
     /// Closes the file if finish() did not run (it is then incomplete and not frozen).
@@ -109,6 +115,7 @@ private:
 
     std::string mName;
     std::FILE* mFile = nullptr;
+    std::unique_ptr<DirectWriter> mDirect;  // large blocks, around the page cache
     uint64_t mPos = 0;
 };
 

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
     app.add_flag("--setup-only", setupOnly, "only build (or check) the --setup-cache file: no frames, no output cache");
     app.add_option("--preview", preview, "also write a PNG of a few frames of the dense hair");
     addCacheFormatOption(app, rq.format);
+    addCachedWritesOption(app, rq.cachedWrites);
     app.add_flag("--dry-run", rq.dryRun, "check the scene and set everything up, write nothing");
     app.add_flag("--stats", stats, "print per-stage times, counters and which stages ran on stderr");
     addCommonOptions(app, g);

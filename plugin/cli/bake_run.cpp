@@ -70,6 +70,7 @@ BakeOutcome runBakeRequest(const BakeRequest& rq, CliProgress& progress) {
                       " of " + fs::path(rq.scene).filename().string();
     opt.curvesName = rq.curvesName;
     opt.format = rq.format;
+    opt.bypassPageCache = !rq.cachedWrites;
     CacheSink sink(r.output, opt);
     r.stats = job.run(sink, &progress);
     const BakeStats& s = r.stats;

@@ -26,6 +26,7 @@ struct BakeRequest {
     std::string curvesName = "dense";    ///< the curves object of the cache
     bool methodInDescription = true;     ///< "TOOL (METHOD) of SCENE", else "TOOL of SCENE"
     CacheFormat format = CacheFormat::Hdf5;  ///< the cache's back end (--format)
+    bool cachedWrites = false;           ///< every write through the page cache (--cached-writes)
 };
 
 struct BakeOutcome {

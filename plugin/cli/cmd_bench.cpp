@@ -151,6 +151,8 @@ void registerBench(CLI::App& app, GlobalOptions& g) {
     cmd->add_flag("--keep", a->opt.keep, "keep the work folder, scenes, caches and logs");
     cmd->add_option("--bake", a->bake, "the hairsr-bake executable (default: beside this one)");
     cmd->add_flag("!--no-write-only", a->opt.writeOnly, "do not time just writing the frames");
+    cmd->add_flag("--cached-writes", a->opt.cachedWrites,
+                  "every bake and the write-only baseline write through the page cache (hairsr-bake --cached-writes)");
     addCommonOptions(*cmd, g);
     cmd->callback([a, &g, cmd] {
         std::string line = "hairsr bench";

@@ -63,6 +63,7 @@ void registerSim(CLI::App& app, GlobalOptions& g) {
                     "frames to write, A-B (inclusive) or A; simulation always starts at the scene's first frame");
     cmd->add_flag("--guides", a->guides, "simulate only the guides (the groom's own, or those chosen from a dense groom)");
     addCacheFormatOption(*cmd, a->rq.format);
+    addCachedWritesOption(*cmd, a->rq.cachedWrites);
     cmd->add_flag("--stats", a->stats, "print per-stage times and counters on stderr");
     addCommonOptions(*cmd, g);
     cmd->callback([a, &g] { g.run = [a, &g] { return runSim(*a, g); }; });

@@ -47,6 +47,7 @@ void registerUpres(CLI::App& app, GlobalOptions& g) {
     cmd->add_option("-o,--output", a->output, "output cache .abc (default: the scene's output)");
     addFramesOption(*cmd, a->rq.options.frames, "frames A-B (default: every frame of the guide cache)");
     addCacheFormatOption(*cmd, a->rq.format);
+    addCachedWritesOption(*cmd, a->rq.cachedWrites);
     cmd->add_flag("--stats", a->stats, "print per-stage times and counters on stderr");
     addCommonOptions(*cmd, g);
     cmd->callback([a, &g] { g.run = [a, &g] { return runUpres(*a, g); }; });

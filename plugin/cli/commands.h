@@ -49,6 +49,9 @@ CLI::Option* addMethodOption(CLI::App& cmd, std::optional<Method>& method, const
 CLI::Option* addFramesOption(CLI::App& cmd, std::optional<FrameRange>& frames, const std::string& help);
 /// Adds `--format hdf5|ogawa` (the cache's Alembic back end; kCacheFormatNames).
 CLI::Option* addCacheFormatOption(CLI::App& cmd, CacheFormat& format);
+/// `--cached-writes`: the cache's samples through the page cache too (CurveCacheOptions::
+/// bypassPageCache off).
+CLI::Option* addCachedWritesOption(CLI::App& cmd, bool& cachedWrites);
 /// "sim, interp, ... or sr" with one line per method, for --help.
 std::string methodHelp();
 

@@ -71,4 +71,10 @@ CLI::Option* addCacheFormatOption(CLI::App& cmd, CacheFormat& format) {
         ->type_name("FORMAT");
 }
 
+CLI::Option* addCachedWritesOption(CLI::App& cmd, bool& cachedWrites) {
+    return cmd.add_flag("--cached-writes", cachedWrites,
+                        "write the cache's samples through the page cache too (default: around it, with O_DIRECT, "
+                        "where the file system allows; the file is the same)");
+}
+
 }  // namespace hairsr::cli

@@ -20,16 +20,18 @@ namespace {
 bool sameBits(double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); }
 bool sameBits(const Vec3d& a, const Vec3d& b) { return sameBits(a.x, b.x) && sameBits(a.y, b.y) && sameBits(a.z, b.z); }
 
-/// A head-like set: a mesh level set (rotated and moved), a capsule neck and a box mesh.
+/// A head-like set: a mesh level set (rotated and moved), a capsule neck, a box mesh and a
+/// sphere (a shoulder).
 ColliderSet headSet() {
     ColliderSet set;
     set.add(makeMeshCollider(test::icosphere({0, 0, 0}, 1.0, 3), 0.05));
     set.add(std::make_unique<CapsuleCollider>(Vec3d(0, -1.8, 0), Vec3d(0, -0.8, 0), 0.4));
     set.add(makeMeshCollider(test::boxMesh({1.2, -0.5, -0.5}, {1.8, 0.5, 0.5}), 0.04));
+    set.add(std::make_unique<SphereCollider>(Vec3d(-1.2, -1.4, 0.2), 0.5));
     RigidTransform t;
     t.rotation = Quatd::fromAxisAngle(Vec3d(0.6, 0.8, 0.0), 0.6);
     t.translation = Vec3d(0.2, -0.1, 0.05);
-    set.setTransforms({t, t, t});
+    set.setTransforms({t, t, t, t});
     return set;
 }
 
@@ -57,11 +59,15 @@ TEST(ColliderQuery, AnswersAsTheSetBitForBit) {
     const ColliderSet set = headSet();
     const ColliderQuery q(set);
     EXPECT_FALSE(q.empty());
-    EXPECT_EQ(q.inlined(), 2u);  // the two mesh level sets; the capsule is asked through its class
+    EXPECT_EQ(q.inlined(), 4u);  // the two mesh level sets, the capsule and the sphere
     std::vector<Vec3d> pts = randomPoints(20000, 4.0, 1);
     const std::vector<Vec3d> near = nearSurface(set, 20000, 0.1, 2);
     ASSERT_GT(near.size(), 5000u);
     pts.insert(pts.end(), near.begin(), near.end());
+    // On the capsule's axis and at the sphere's centre the normal is a fallback direction.
+    const RigidTransform& t = set[1].transform();
+    for (double y : {-1.8, -1.5, -0.8}) pts.push_back(t.apply(Vec3d(0, y, 0)));
+    pts.push_back(set[3].transform().apply(Vec3d(-1.2, -1.4, 0.2)));
     for (const Vec3d& p : pts) {
         Vec3d na, nb;
         const double a = set.signedDistance(p, &na);
