@@ -53,6 +53,19 @@ public:
     /// the smallest, as ColliderSet::signedDistance() has it; -1 for an empty set).
     double operator()(const Vec3d& p, Vec3d* normal, int* which) const { return nearest(p, normal, which); }
 
+    /// The most points batch() and lowerBounds() take in one call.
+    static constexpr size_t kBatch = 8;
+    /// `d[k]` = operator()(p[k], normals ? &normals[k] : nullptr) for k < n (n <= kBatch), bit
+    /// for bit: the same operations in the same order, four points at a time in AVX2 registers
+    /// where the processor has them (no fused multiply-add, so every rounding is the scalar
+    /// one's). A point that needs what the vector path does not do (a voxel the dense copy
+    /// lacks, a flat gradient, a collider asked through its class) is answered by operator().
+    void batch(const Vec3d* p, size_t n, double* d, Vec3d* normals) const;
+    /// `out[k]` = lowerBound(p[k]) for k < n (n <= kBatch), bit for bit, as batch().
+    void lowerBounds(const Vec3d* p, size_t n, double* out) const;
+    /// Whether batch() and lowerBounds() use AVX2 on this processor.
+    static bool vectorized();
+
     /// A lower bound of operator()'s distance at `p`, from the colliders' bounding boxes and
     /// their grids' block bounds (DenseLevelSet::lowerBound()) alone: a read or two of small
     /// arrays. Where a collider has neither, its distance itself (operator() for it). The
@@ -78,6 +91,8 @@ public:
     }
 
 private:
+    friend struct ColliderQuerySimd;  // collider_query.cpp
+
     /// For `p` outside the grown box `b`: the distance to it plus the growth, a lower bound of
     /// the distance to the collider inside.
     double boxLowerBound(const Box3d& b, const Vec3d& p) const {

@@ -180,6 +180,10 @@ public:
 
     /// Places sample mI on the ray from its parent; decides whether it needs a query.
     void begin(const PassSettings<Sdf>& ps) {
+        if (place(ps)) bound(ps, lowerBoundOf(*ps.sdf, mP));
+    }
+    /// begin() up to the collider's own lower bound: true when it needs it (at point()).
+    bool place(const PassSettings<Sdf>& ps) {
         const uint32_t i = mI;
         const Sdf* sdf = ps.sdf;
         const double margin = ps.margin;
@@ -187,7 +191,7 @@ public:
         mP = mRest ? placeOnRay(mParent, Vec3d(mPts[i]), mPrevDir, mLen) : Vec3d(mPts[i]);
         mQueried = false;
         mStage = Stage::Finish;
-        if (!sdf) return;
+        if (!sdf) return false;
         // mBound: a lower bound of the signed distance at the last placed sample (-inf: none).
         // A sample placed at rest length `len` from it has at least that minus lipschitz * len
         // (plus the float rounding of the stored parent): when that is already beyond the
@@ -198,15 +202,22 @@ public:
             const double slack =
                 1e-6 * (1.0 + mLen + std::max({std::fabs(mP.x), std::fabs(mP.y), std::fabs(mP.z)}));
             const double lower = mBound - ps.lipschitz * (mLen + slack);
-            if (lower > margin) { mBound = lower; return; }
+            if (lower > margin) { mBound = lower; return false; }
         }
-        const double lower = lowerBoundOf(*sdf, mP);
-        if (lower > margin) { mBound = lower; return; }
+        return true;
+    }
+    /// The rest of begin(), given the collider's lower bound at point().
+    void bound(const PassSettings<Sdf>& ps, double lower) {
+        if (lower > ps.margin) { mBound = lower; return; }
         mQueried = true;
         mK = 0;
         mKnown = false;
         mStage = Stage::Query;
     }
+    /// The sample being placed (what begin()'s lower bound and query() ask about).
+    const Vec3d& point() const { return mP; }
+    /// The pushed-out point that lift() asks about.
+    const Vec3d& liftPoint() const { return mQ; }
 
     /// Asks the signed distance at the sample; inside the margin, finds the point pushed out.
     void query(const PassSettings<Sdf>& ps) {
@@ -219,10 +230,20 @@ public:
         const int k = mK;
         Vec3d nrm;
         mD = sdf(mP, k > 0 || kNormalIsCheap<Sdf> ? &nrm : nullptr);
+        if (kNormalIsCheap<Sdf>) return queried(ps, mD, nrm);
         mKnown = true;
         if (!(mD < margin)) { mStage = Stage::Finish; return; }
-        if (k == 0 && !kNormalIsCheap<Sdf>) mD = sdf(mP, &nrm);
-        if (k == 0) ++mOut.pushed;
+        if (k == 0) mD = sdf(mP, &nrm);
+        queried(ps, mD, nrm);
+    }
+    /// The rest of query() given the distance `d` and the normal `nrm` at point().
+    void queried(const PassSettings<Sdf>& ps, double d, const Vec3d& nrm) {
+        const Sdf& sdf = *ps.sdf;
+        const double margin = ps.margin;
+        mD = d;
+        mKnown = true;
+        if (!(mD < margin)) { mStage = Stage::Finish; return; }
+        if (mK == 0) ++mOut.pushed;
         mNormal = normalizedOr(nrm, Vec3d(0, 0, 1));
         mQ = mP + mNormal * (margin - mD);
         if (!mRest) {
@@ -238,6 +259,10 @@ public:
     void lift(const PassSettings<Sdf>& ps) {
         Vec3d nq;
         (*ps.sdf)(mQ, &nq);
+        lifted(nq);
+    }
+    /// The rest of lift() given the normal `nq` at liftPoint().
+    void lifted(const Vec3d& nq) {
         mP = placeAbovePlane(mParent, mP, mQ, normalizedOr(nq, mNormal), mLen, mPrevDir);
         mKnown = false;
         mStage = ++mK < 8 ? Stage::Query : Stage::Finish;
@@ -320,15 +345,48 @@ StrandPass projectStrands(size_t begin, size_t end, StrandOf&& strand, std::vect
     };
     int active = 0;
     for (int l = 0; l < kLanes; ++l) active += (live[l] = load(l));
+    // A ColliderQuery answers the lanes' questions of one stage together (batch(), AVX2).
+    constexpr bool kBatched = std::is_same_v<Sdf, ColliderQuery>;
+    static_assert(!kBatched || kLanes <= int(ColliderQuery::kBatch));
+    int ask[kLanes];
+    Vec3d at[kLanes], nrm[kLanes];
+    double dist[kLanes];
     while (active > 0) {
-        for (int l = 0; l < kLanes; ++l)
-            if (live[l]) lane[l].begin(ps);
-        for (bool busy = true; busy;) {
-            busy = false;
+        if constexpr (kBatched) {
+            int n = 0;
             for (int l = 0; l < kLanes; ++l)
-                if (live[l] && lane[l].stage() == Walker::Stage::Query) { lane[l].query(ps); busy = true; }
+                if (live[l] && lane[l].place(ps)) { ask[n] = l; at[n++] = lane[l].point(); }
+            if (n > 0) ps.sdf->lowerBounds(at, size_t(n), dist);
+            for (int k = 0; k < n; ++k) lane[ask[k]].bound(ps, dist[k]);
+            for (bool busy = true; busy;) {
+                busy = false;
+                n = 0;
+                for (int l = 0; l < kLanes; ++l)
+                    if (live[l] && lane[l].stage() == Walker::Stage::Query) { ask[n] = l; at[n++] = lane[l].point(); }
+                if (n > 0) {
+                    busy = true;
+                    ps.sdf->batch(at, size_t(n), dist, nrm);
+                    for (int k = 0; k < n; ++k) lane[ask[k]].queried(ps, dist[k], nrm[k]);
+                }
+                n = 0;
+                for (int l = 0; l < kLanes; ++l)
+                    if (live[l] && lane[l].stage() == Walker::Stage::Lift) { ask[n] = l; at[n++] = lane[l].liftPoint(); }
+                if (n > 0) {
+                    busy = true;
+                    ps.sdf->batch(at, size_t(n), dist, nrm);
+                    for (int k = 0; k < n; ++k) lane[ask[k]].lifted(nrm[k]);
+                }
+            }
+        } else {
             for (int l = 0; l < kLanes; ++l)
-                if (live[l] && lane[l].stage() == Walker::Stage::Lift) { lane[l].lift(ps); busy = true; }
+                if (live[l]) lane[l].begin(ps);
+            for (bool busy = true; busy;) {
+                busy = false;
+                for (int l = 0; l < kLanes; ++l)
+                    if (live[l] && lane[l].stage() == Walker::Stage::Query) { lane[l].query(ps); busy = true; }
+                for (int l = 0; l < kLanes; ++l)
+                    if (live[l] && lane[l].stage() == Walker::Stage::Lift) { lane[l].lift(ps); busy = true; }
+            }
         }
         for (int l = 0; l < kLanes; ++l) {
             if (!live[l]) continue;

@@ -156,3 +156,44 @@ TEST(ColliderQuery, DeformingMeshAnswersAsItsCurrentFrame) {
         }
     }
 }
+
+TEST(ColliderQuery, BatchesAnswerAsOnePointAtATimeBitForBit) {
+    // batch() and lowerBounds() (AVX2 where the processor has it) against operator() and
+    // lowerBound(), with and without boxes, on points everywhere, near the surfaces, in
+    // batches of every size up to kBatch.
+    ColliderSet set = headSet();
+    std::vector<Box3d> boxes;
+    for (size_t c = 0; c < set.size(); ++c) boxes.push_back(worldBounds(set[c]));
+    std::vector<Vec3d> pts = randomPoints(12000, 4.0, 21);
+    const std::vector<Vec3d> near = nearSurface(set, 12000, 0.1, 22);
+    pts.insert(pts.end(), near.begin(), near.end());
+    const RigidTransform& t = set[1].transform();
+    for (double y : {-1.8, -1.2, -0.8}) pts.push_back(t.apply(Vec3d(0, y, 0)));  // the capsule's axis
+    pts.push_back(set[3].transform().apply(Vec3d(-1.2, -1.4, 0.2)));            // the sphere's centre
+    pts.push_back(Vec3d(0, 0, 0));
+    for (bool boxed : {false, true}) {
+        ColliderQuery q(set);
+        if (boxed) q.setBounds(boxes, 0.05);
+        size_t k = 0, size = 1;
+        while (k < pts.size()) {
+            const size_t n = std::min(size, pts.size() - k);
+            double d[ColliderQuery::kBatch], dn[ColliderQuery::kBatch], lb[ColliderQuery::kBatch];
+            Vec3d nrm[ColliderQuery::kBatch];
+            q.batch(&pts[k], n, d, nullptr);
+            q.batch(&pts[k], n, dn, nrm);
+            q.lowerBounds(&pts[k], n, lb);
+            for (size_t j = 0; j < n; ++j) {
+                const Vec3d& p = pts[k + j];
+                Vec3d ne;
+                const double e = q(p, &ne);
+                ASSERT_TRUE(sameBits(d[j], q(p, nullptr))) << p.x << " " << p.y << " " << p.z;
+                ASSERT_TRUE(sameBits(dn[j], e)) << p.x << " " << p.y << " " << p.z;
+                ASSERT_TRUE(sameBits(nrm[j], ne)) << p.x << " " << p.y << " " << p.z;
+                ASSERT_TRUE(sameBits(lb[j], q.lowerBound(p))) << p.x << " " << p.y << " " << p.z;
+            }
+            k += n;
+            size = size % ColliderQuery::kBatch + 1;
+        }
+    }
+    RecordProperty("vectorized", ColliderQuery::vectorized() ? "avx2" : "scalar");
+}
