@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 #include "job/bake_job.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -258,10 +261,19 @@ BakeStats BakeJob::run(FrameSink& sink, Progress* progress) {
                     frames.make(f, guidePositions, &ds, progress, havePreviousGuides ? &previousGuides : nullptr);
                 previousGuides = guidePositions;
                 havePreviousGuides = true;
-                std::vector<Vec3f> v(p.size());
-                if (previous.size() == p.size())
-                    for (size_t i = 0; i < p.size(); ++i) v[i] = (p[i] - previous[i]) * fps;
-                previous = p;
+                // Velocities into a buffer the writer is done with, and this frame kept for the
+                // next one's, in one parallel sweep (these are frames of tens of megabytes).
+                std::vector<Vec3f> v = writer.spareVelocities();
+                v.resize(p.size());
+                const bool haveVelocity = previous.size() == p.size();
+                previous.resize(p.size());
+                tbb::parallel_for(tbb::blocked_range<size_t>(0, p.size(), size_t(1) << 15),
+                                  [&](const tbb::blocked_range<size_t>& r) {
+                                      for (size_t i = r.begin(); i != r.end(); ++i) {
+                                          v[i] = haveVelocity ? (p[i] - previous[i]) * fps : Vec3f();
+                                          previous[i] = p[i];
+                                      }
+                                  });
                 if (f < fr.first) {
                     ++st.extraFrames;
                     return;

@@ -48,6 +48,7 @@ void FrameWriterThread::run() {
         {
             std::lock_guard<std::mutex> lock(mMutex);
             mBusy = false;
+            if (mSpare.empty()) mSpare = std::move(f.velocities);
             mSinkMs += ms;
             if (error) {
                 mError = error;
@@ -92,6 +93,11 @@ void FrameWriterThread::finish() {
     std::lock_guard<std::mutex> lock(mMutex);
     mWaitMs += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     rethrowIfFailed();
+}
+
+std::vector<Vec3f> FrameWriterThread::spareVelocities() {
+    std::lock_guard<std::mutex> lock(mMutex);
+    return std::move(mSpare);
 }
 
 int FrameWriterThread::framesWritten() const {

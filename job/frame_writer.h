@@ -47,6 +47,10 @@ public:
     /// Wall time spent inside the sink (ms) and time push() spent blocked on a full queue (ms).
     double sinkMs() const;
     double waitMs() const;
+    /// A velocity buffer of a frame already written, for the next frame to fill (its size and
+    /// contents are those of that frame); empty when none is free. Reusing it spares the
+    /// allocation, the page faults and the zeroing of a new buffer of tens of megabytes.
+    std::vector<Vec3f> spareVelocities();
 
 private:
     void run();
@@ -57,6 +61,7 @@ private:
     mutable std::mutex mMutex;
     std::condition_variable mHasWork, mHasRoom;
     std::deque<Frame> mQueue;
+    std::vector<Vec3f> mSpare;  // velocities of a written frame
     bool mClosing = false, mStop = false, mBusy = false, mJoined = false;
     std::exception_ptr mError;
     int mWritten = 0;

@@ -163,15 +163,51 @@ struct ColliderQuerySimd {
         return _mm256_cvtps_pd(_mm256_i64gather_ps(base, idx, 4));
     }
 
-    /// DenseLevelSet::query() at rest-frame points `r` inside the padded bounds; `ok` lanes are
-    /// the ones it answers here (the others: the scalar path).
+    /// DenseLevelSet::farDistance() at rest-frame points `r` outside the padded bounds: the
+    /// distance to them plus the background, the normal away from the centre of the bounds.
+    HAIRSR_AVX2 static __m256d farDistance(const DenseLevelSet& g, const V3& r, V3* normal, __m256d& ok) {
+        const V3 o{farAxis(set1(g.search.min.x), r.x, set1(g.search.max.x)), farAxis(set1(g.search.min.y), r.y, set1(g.search.max.y)),
+                   farAxis(set1(g.search.min.z), r.z, set1(g.search.max.z))};
+        const __m256d outside = _mm256_sqrt_pd(dot(o, o));
+        ok = andm(ok, gt(outside, set1(0.0)));
+        if (normal) {
+            const V3 v = sub(r, splat(g.bounds.center()));
+            const __m256d l = _mm256_sqrt_pd(dot(v, v));
+            ok = andm(ok, gt(l, set1(1e-30)));  // normalizedOr()'s fallback: the scalar path
+            *normal = div(v, l);
+        }
+        const __m256d d = add(outside, set1(g.background));
+        ok = andm(ok, ge(d, set1(0.0)));  // farDistance() >= 0, or the scalar path goes on
+        return d;
+    }
+    /// std::max({lo - x, 0.0, x - hi}): the first largest of the three, left to right.
+    HAIRSR_AVX2 static __m256d farAxis(__m256d lo, __m256d x, __m256d hi) {
+        __m256d m = sub(lo, x);
+        m = pick(m, set1(0.0), lt(m, set1(0.0)));
+        const __m256d b = sub(x, hi);
+        return pick(m, b, lt(m, b));
+    }
+
+    /// DenseLevelSet::query() at rest-frame points `r`; `ok` lanes are the ones it answers here
+    /// (the others: the scalar path).
     HAIRSR_AVX2 static __m256d gridQuery(const DenseLevelSet& g, const V3& r, V3* normal, __m256d& ok) {
         if (g.values.empty() || g.size[0] < 2 || g.size[1] < 2 || g.size[2] < 2) {
             ok = _mm256_setzero_pd();
             return set1(0);
         }
-        // farDistance(): inside the padded bounds, else the scalar path.
-        ok = andm(ok, insideBox(g.search, r));
+        // Outside the padded bounds: farDistance().
+        const __m256d inSearch = insideBox(g.search, r);
+        __m256d farD = set1(0), farOk = allTrue();
+        V3 farN{set1(0), set1(0), set1(1)};
+        const int inMask = _mm256_movemask_pd(inSearch);
+        if (inMask != 0xf) farD = farDistance(g, r, normal ? &farN : nullptr, farOk);
+        if (inMask == 0) {
+            ok = andm(ok, farOk);
+            if (normal) *normal = farN;
+            return farD;
+        }
+        const __m256d okFar = andm(ok, farOk);
+        ok = andm(ok, inSearch);
         const __m256d vox = set1(g.voxel);
         const V3 q{div(sub(r.x, set1(g.origin.x)), vox), div(sub(r.y, set1(g.origin.y)), vox),
                    div(sub(r.z, set1(g.origin.z)), vox)};
@@ -201,9 +237,10 @@ struct ColliderQuerySimd {
             const __m256d l2 = dot(grad, grad);
             ok = andNot(lt(l2, set1(1e-24)), ok);  // a flat spot: the scalar path's neighbours
             // normalFrom(): g / length(g) (length > 1e-30 where the gradient is not flat).
-            *normal = div(grad, _mm256_sqrt_pd(l2));
+            *normal = pick(farN, div(grad, _mm256_sqrt_pd(l2)), inSearch);
         }
-        return lerp(y0, y1, t.z);
+        ok = pick(okFar, ok, inSearch);
+        return pick(farD, lerp(y0, y1, t.z), inSearch);
     }
 
     /// AnalyticShape::signedDistance() at rest-frame points `r`; `ok` cleared where the normal
@@ -246,11 +283,12 @@ struct ColliderQuerySimd {
 
     /// ColliderQuery::nearest() at four points; `ok` lanes answered.
     HAIRSR_AVX2 static void nearest4(const ColliderQuery& q, const Vec3d* pts, double* dOut, Vec3d* nOut,
-                                     bool* okOut) {
+                                     int* whichOut, bool* okOut) {
         const V3 p = load(pts);
         __m256d best = set1(std::numeric_limits<double>::infinity());
         V3 bestN = q.mBoxed ? V3{set1(0), set1(0), set1(1)} : V3{set1(0), set1(0), set1(0)};
         __m256d ok = allTrue();
+        __m256d bestI = set1(-1.0);
         const bool wantN = nOut != nullptr;
         for (size_t i = 0; i < q.mEntries.size(); ++i) {
             __m256d in = allTrue();
@@ -268,9 +306,11 @@ struct ColliderQuerySimd {
             }
             const __m256d upd = lt(d, best);
             best = pick(best, d, upd);
+            bestI = pick(bestI, set1(double(i)), upd);
             if (wantN) bestN = pick(bestN, n, upd);
         }
-        alignas(32) double bx[4], by[4], bz[4], okm[4];
+        alignas(32) double bx[4], by[4], bz[4], okm[4], bi[4];
+        _mm256_store_pd(bi, bestI);
         _mm256_store_pd(dOut, best);
         _mm256_store_pd(okm, ok);
         if (wantN) {
@@ -283,6 +323,7 @@ struct ColliderQuerySimd {
             std::memcpy(&bits, &okm[k], 8);
             okOut[k] = bits != 0;
             if (wantN) nOut[k] = Vec3d(bx[k], by[k], bz[k]);
+            if (whichOut) whichOut[k] = int(bi[k]);
         }
     }
 
@@ -301,9 +342,14 @@ struct ColliderQuerySimd {
                 if (e.grid && !e.grid->blockMin.empty()) {
                     const DenseLevelSet& g = *e.grid;
                     const V3 r = apply(e.restFromWorld, p);
-                    // DenseLevelSet::lowerBound(): the block of the cell under r, found with
-                    // invVoxel; outside the padded bounds or the copy, the scalar path.
-                    entryOk = andm(entryOk, insideBox(g.search, r));
+                    // DenseLevelSet::lowerBound(): outside the padded bounds the far distance,
+                    // else the block of the cell under r, found with invVoxel; outside the
+                    // copy, the scalar path.
+                    const __m256d inSearch = insideBox(g.search, r);
+                    __m256d farD = set1(0), farOk = allTrue();
+                    if (_mm256_movemask_pd(inSearch) != 0xf) farD = farDistance(g, r, nullptr, farOk);
+                    const __m256d okFar = farOk;
+                    entryOk = inSearch;
                     const __m256d inv = set1(g.invVoxel);
                     __m128i ix, iy, iz;
                     floorInt(mul(sub(r.x, set1(g.origin.x)), inv), &ix);
@@ -323,7 +369,8 @@ struct ColliderQuerySimd {
                     // Lanes not answered read block 0.
                     blk = _mm_and_si128(blk, _mm_cmpgt_epi32(_mm256_cvtpd_epi32(andm(entryOk, set1(1.0))),
                                                              _mm_setzero_si128()));
-                    d = _mm256_cvtps_pd(_mm_i32gather_ps(g.blockMin.data(), blk, 4));
+                    d = pick(farD, _mm256_cvtps_pd(_mm_i32gather_ps(g.blockMin.data(), blk, 4)), inSearch);
+                    entryOk = pick(okFar, entryOk, inSearch);
                 } else if (e.analytic || e.grid) {
                     d = one(e, p, nullptr, entryOk);
                 } else {
@@ -361,7 +408,7 @@ bool ColliderQuery::vectorized() {
 #endif
 }
 
-void ColliderQuery::batch(const Vec3d* p, size_t n, double* d, Vec3d* normals) const {
+void ColliderQuery::batch(const Vec3d* p, size_t n, double* d, Vec3d* normals, int* which) const {
 #if HAIRSR_QUERY_AVX2
     if (haveAvx2() && !mEntries.empty()) {
         for (size_t k0 = 0; k0 < n; k0 += 4) {
@@ -370,21 +417,24 @@ void ColliderQuery::batch(const Vec3d* p, size_t n, double* d, Vec3d* normals) c
             for (size_t k = 0; k < 4; ++k) pts[k] = p[k0 + std::min(k, m - 1)];
             alignas(32) double dd[4];
             Vec3d nn[4];
+            int ww[4];
             bool ok[4];
-            ColliderQuerySimd::nearest4(*this, pts, dd, normals ? nn : nullptr, ok);
+            ColliderQuerySimd::nearest4(*this, pts, dd, normals ? nn : nullptr, ww, ok);
             for (size_t k = 0; k < m; ++k) {
                 if (ok[k]) {
                     d[k0 + k] = dd[k];
                     if (normals) normals[k0 + k] = nn[k];
+                    if (which) which[k0 + k] = ww[k];
                 } else {
-                    d[k0 + k] = nearest(pts[k], normals ? &normals[k0 + k] : nullptr, nullptr);
+                    d[k0 + k] = nearest(pts[k], normals ? &normals[k0 + k] : nullptr, which ? &which[k0 + k] : nullptr);
                 }
             }
         }
         return;
     }
 #endif
-    for (size_t k = 0; k < n; ++k) d[k] = nearest(p[k], normals ? &normals[k] : nullptr, nullptr);
+    for (size_t k = 0; k < n; ++k)
+        d[k] = nearest(p[k], normals ? &normals[k] : nullptr, which ? &which[k] : nullptr);
 }
 
 void ColliderQuery::lowerBounds(const Vec3d* p, size_t n, double* out) const {

@@ -60,7 +60,8 @@ public:
     /// where the processor has them (no fused multiply-add, so every rounding is the scalar
     /// one's). A point that needs what the vector path does not do (a voxel the dense copy
     /// lacks, a flat gradient, a collider asked through its class) is answered by operator().
-    void batch(const Vec3d* p, size_t n, double* d, Vec3d* normals) const;
+    /// `which`, when non-null, gets each point's collider as operator()(p, normal, which) has it.
+    void batch(const Vec3d* p, size_t n, double* d, Vec3d* normals, int* which = nullptr) const;
     /// `out[k]` = lowerBound(p[k]) for k < n (n <= kBatch), bit for bit, as batch().
     void lowerBounds(const Vec3d* p, size_t n, double* out) const;
     /// Whether batch() and lowerBounds() use AVX2 on this processor.

@@ -319,6 +319,8 @@ struct Solver::Impl {
     void predictPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
                      const SubstepConsts& c);
     void shapePackStage(const ShapePack& pk, const ShapeWork& w, const SubstepConsts& c);
+    Vec3d freePosition(const Lane8* Pp, uint32_t pt, uint32_t l, double L, const Vec3d* X, uint32_t i,
+                       const RigidTransform& rootT) const;
     int64_t followPack(const ShapePack& pk, const ShapeWork& w, PackScratch& sc,
                        const SubstepConsts& c);
     void velocityPack(const ShapePack& pk, const ShapeWork& w, const PackScratch& sc,
@@ -710,6 +712,20 @@ void Solver::Impl::shapePackStage(const ShapePack& pk, const ShapeWork& wIn,
     shapeKernel(pk, w, c.step);
 }
 
+// The particle placed at rest length `L` from its parent along its segment, before collisions.
+// Fallback direction for a particle that landed on its parent: the old segment, then the rest
+// segment carried by the root (each tried only when needed).
+Vec3d Solver::Impl::freePosition(const Lane8* Pp, uint32_t pt, uint32_t l, double L, const Vec3d* X, uint32_t i,
+                                 const RigidTransform& rootT) const {
+    const Vec3d parent = getP(Pp, pt - 1, l);
+    const Vec3d seg = getP(Pp, pt, l) - parent;
+    const double segLen = length(seg);
+    if (segLen > 1e-30) return parent + seg * (L / segLen);
+    Vec3d dir = normalizedOr(X[i] - X[i - 1], Vec3d());
+    if (dir == Vec3d()) dir = normalizedOr(rootT.applyVector(restSeg[i]), Vec3d(0, -1, 0));
+    return parent + dir * L;
+}
+
 // 4. Follow-the-leader with collision response inside the sweep. The strands of a pack go
 // point by point side by side: each strand's chain is sequential, eight of them overlap.
 // Returns the particles in contact.
@@ -729,7 +745,26 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
         count[l] = offsets[pk.first + l + 1] - first[l];
         contactOf[l] = -1;
     }
+    static_assert(kPackLanes <= ColliderQuery::kBatch, "one batch of collider queries per pack point");
+    // Each point's first collider query, for the pack's lanes together (ColliderQuery::batch(),
+    // AVX2): the same answers as one at a time.
+    Vec3d qFirst[kPackLanes], nFirst[kPackLanes];
+    double dFirst[kPackLanes];
+    int wFirst[kPackLanes], slot[kPackLanes];
     for (uint32_t pt = 1; pt < pk.points; ++pt) {
+        int asked = 0;
+        for (uint32_t l = 0; l < pk.lanes; ++l) {
+            slot[l] = -1;
+            if (pt >= count[l]) continue;
+            const uint32_t i = first[l] + pt;
+            const double L = RL[i];
+            const Vec3d q = freePosition(Pp, pt, l, L, X, i, rootT);
+            if (collide && L > 0) {
+                slot[l] = asked;
+                qFirst[asked++] = q;
+            }
+        }
+        if (asked > 0) colliderQuery.batch(qFirst, size_t(asked), dFirst, nFirst, wFirst);
         for (uint32_t l = 0; l < pk.lanes; ++l) {
             if (pt >= count[l]) continue;
             const uint32_t i = first[l] + pt;
@@ -737,19 +772,7 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
             const Vec3d parent = getP(Pp, pt - 1, l);
             const double L = RL[i];
             const Vec3d before = getP(Pp, pt, l);
-            // Fallback direction for a particle that landed on its parent: the old segment,
-            // then the rest segment carried by the root (each tried only when needed).
-            const Vec3d seg = before - parent;
-            const double segLen = length(seg);
-            Vec3d q;
-            if (segLen > 1e-30) {
-                q = parent + seg * (L / segLen);
-            } else {
-                Vec3d dir = normalizedOr(X[i] - X[i - 1], Vec3d());
-                if (dir == Vec3d())
-                    dir = normalizedOr(rootT.applyVector(restSeg[i]), Vec3d(0, -1, 0));
-                q = parent + dir * L;
-            }
+            Vec3d q = slot[l] >= 0 ? qFirst[slot[l]] : freePosition(Pp, pt, l, L, X, i, rootT);
             const Vec3d qFree = q;
             contactOf[e] = -1;
             if (collide) {
@@ -761,7 +784,14 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
                 for (int k = 0; k < tries; ++k) {
                     Vec3d n;
                     int which;
-                    const double d = colliderQuery(q, &n, &which);
+                    double d;
+                    if (k == 0) {
+                        d = dFirst[slot[l]];
+                        n = nFirst[slot[l]];
+                        which = wFirst[slot[l]];
+                    } else {
+                        d = colliderQuery(q, &n, &which);
+                    }
                     if (!(d < margin)) {
                         if (k == 0 && eased) easing[i] = 0;  // out: an ordinary point again
                         break;

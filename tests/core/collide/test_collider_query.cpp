@@ -179,13 +179,16 @@ TEST(ColliderQuery, BatchesAnswerAsOnePointAtATimeBitForBit) {
             const size_t n = std::min(size, pts.size() - k);
             double d[ColliderQuery::kBatch], dn[ColliderQuery::kBatch], lb[ColliderQuery::kBatch];
             Vec3d nrm[ColliderQuery::kBatch];
+            int which[ColliderQuery::kBatch];
             q.batch(&pts[k], n, d, nullptr);
-            q.batch(&pts[k], n, dn, nrm);
+            q.batch(&pts[k], n, dn, nrm, which);
             q.lowerBounds(&pts[k], n, lb);
             for (size_t j = 0; j < n; ++j) {
                 const Vec3d& p = pts[k + j];
                 Vec3d ne;
-                const double e = q(p, &ne);
+                int we = -2;
+                const double e = q(p, &ne, &we);
+                ASSERT_EQ(which[j], we);
                 ASSERT_TRUE(sameBits(d[j], q(p, nullptr))) << p.x << " " << p.y << " " << p.z;
                 ASSERT_TRUE(sameBits(dn[j], e)) << p.x << " " << p.y << " " << p.z;
                 ASSERT_TRUE(sameBits(nrm[j], ne)) << p.x << " " << p.y << " " << p.z;
