@@ -61,6 +61,19 @@ inline Vec3<T> normalizedOr(const Vec3<T>& v, const Vec3<T>& fallback) {
     T l = length(v);
     return l > T(1e-30) ? v / l : fallback;
 }
+/// `v` rounded to float, as storing it in a Vec3f rounds it. Use it where the rounded point is
+/// computed with again (Vec3d(roundToFloat(p))): GCC 12.2 at -O2 and above drops the rounding
+/// of (double)(float)x when its SLP vectorizer pairs the x and y of such a chain, and goes on
+/// with the unrounded doubles (wrong code; tests/core/base/test_vec.cpp holds the pattern). The
+/// empty asm hands each float over in a register the optimiser cannot see into.
+inline Vec3<float> roundToFloat(const Vec3<double>& v) {
+    float x = float(v.x), y = float(v.y), z = float(v.z);
+#if defined(__GNUC__) && defined(__SSE2__)
+    asm("" : "+x"(x), "+x"(y), "+x"(z));
+#endif
+    return {x, y, z};
+}
+
 template <typename T>
 inline bool isFinite(const Vec3<T>& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);

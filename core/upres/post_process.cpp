@@ -273,18 +273,21 @@ public:
         const uint32_t i = mI++;
         const Vec3d p = mP;
         if (mQueried) {
-            if (!mKnown) mD = (*ps.sdf)(Vec3d(Vec3f(p)), nullptr);
+            if (!mKnown) mD = (*ps.sdf)(Vec3d(roundToFloat(p)), nullptr);
             mBound = mD;
             mOut.minDistance = std::min(mOut.minDistance, mD);
             if (mD < ps.margin - ps.tolerance) ++mOut.inside;
         }
         if (mLen > 0) mPrevDir = normalizedOr(p - mParent, mPrevDir);
-        mPts[i] = Vec3f(p);
+        // Follow the stored (float) point so that lengths hold as stored. roundToFloat(): GCC
+        // 12 would otherwise go on with the unrounded x and y here (core/base/vec.h).
+        const Vec3f s = roundToFloat(p);
+        mPts[i] = s;
         if (mRest) {
-            const double L = distance(Vec3d(mPts[i]), mParent);
+            const double L = distance(Vec3d(s), mParent);
             mOut.maxLengthError = std::max(mOut.maxLengthError, mLen > 0 ? std::fabs(L - mLen) / mLen : L);
         }
-        mParent = Vec3d(mPts[i]);  // follow the stored (float) point so lengths hold as stored
+        mParent = Vec3d(s);
     }
 
 private:
