@@ -397,6 +397,13 @@ bool haveAvx2() {
     static const bool yes = __builtin_cpu_supports("avx2");
     return yes;
 }
+/// Points k0.. of p[0, n) as a group of four (the last one repeated past n); returns how many
+/// are real.
+size_t groupOfFour(const Vec3d* p, size_t n, size_t k0, Vec3d (&pts)[4]) {
+    const size_t m = std::min<size_t>(4, n - k0);
+    for (size_t k = 0; k < 4; ++k) pts[k] = p[k0 + std::min(k, m - 1)];
+    return m;
+}
 }  // namespace
 #endif
 
@@ -412,9 +419,8 @@ void ColliderQuery::batch(const Vec3d* p, size_t n, double* d, Vec3d* normals, i
 #if HAIRSR_QUERY_AVX2
     if (haveAvx2() && !mEntries.empty()) {
         for (size_t k0 = 0; k0 < n; k0 += 4) {
-            const size_t m = std::min<size_t>(4, n - k0);
             Vec3d pts[4];
-            for (size_t k = 0; k < 4; ++k) pts[k] = p[k0 + std::min(k, m - 1)];
+            const size_t m = groupOfFour(p, n, k0, pts);
             alignas(32) double dd[4];
             Vec3d nn[4];
             int ww[4];
@@ -441,9 +447,8 @@ void ColliderQuery::lowerBounds(const Vec3d* p, size_t n, double* out) const {
 #if HAIRSR_QUERY_AVX2
     if (haveAvx2() && !mEntries.empty()) {
         for (size_t k0 = 0; k0 < n; k0 += 4) {
-            const size_t m = std::min<size_t>(4, n - k0);
             Vec3d pts[4];
-            for (size_t k = 0; k < 4; ++k) pts[k] = p[k0 + std::min(k, m - 1)];
+            const size_t m = groupOfFour(p, n, k0, pts);
             double lb[4];
             bool ok[4];
             ColliderQuerySimd::lowerBound4(*this, pts, lb, ok);

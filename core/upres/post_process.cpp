@@ -361,24 +361,23 @@ StrandPass projectStrands(size_t begin, size_t end, StrandOf&& strand, std::vect
                 if (live[l] && lane[l].place(ps)) { ask[n] = l; at[n++] = lane[l].point(); }
             if (n > 0) ps.sdf->lowerBounds(at, size_t(n), dist);
             for (int k = 0; k < n; ++k) lane[ask[k]].bound(ps, dist[k]);
+            // The lanes at `stage`, each with the point it asks about, answered in one batch.
+            auto askAt = [&](typename Walker::Stage stage) {
+                int m = 0;
+                for (int l = 0; l < kLanes; ++l)
+                    if (live[l] && lane[l].stage() == stage) {
+                        ask[m] = l;
+                        at[m++] = stage == Walker::Stage::Query ? lane[l].point() : lane[l].liftPoint();
+                    }
+                if (m > 0) ps.sdf->batch(at, size_t(m), dist, nrm);
+                return m;
+            };
             for (bool busy = true; busy;) {
-                busy = false;
-                n = 0;
-                for (int l = 0; l < kLanes; ++l)
-                    if (live[l] && lane[l].stage() == Walker::Stage::Query) { ask[n] = l; at[n++] = lane[l].point(); }
-                if (n > 0) {
-                    busy = true;
-                    ps.sdf->batch(at, size_t(n), dist, nrm);
-                    for (int k = 0; k < n; ++k) lane[ask[k]].queried(ps, dist[k], nrm[k]);
-                }
-                n = 0;
-                for (int l = 0; l < kLanes; ++l)
-                    if (live[l] && lane[l].stage() == Walker::Stage::Lift) { ask[n] = l; at[n++] = lane[l].liftPoint(); }
-                if (n > 0) {
-                    busy = true;
-                    ps.sdf->batch(at, size_t(n), dist, nrm);
-                    for (int k = 0; k < n; ++k) lane[ask[k]].lifted(nrm[k]);
-                }
+                n = askAt(Walker::Stage::Query);
+                for (int k = 0; k < n; ++k) lane[ask[k]].queried(ps, dist[k], nrm[k]);
+                const int lifting = askAt(Walker::Stage::Lift);
+                for (int k = 0; k < lifting; ++k) lane[ask[k]].lifted(nrm[k]);
+                busy = n > 0 || lifting > 0;
             }
         } else {
             for (int l = 0; l < kLanes; ++l)
