@@ -80,9 +80,9 @@ struct CurveCacheOptions {
     CacheFormat format = CacheFormat::Hdf5;
     /// Large writes (the samples of a dense frame) go around the page cache (O_DIRECT) where
     /// the file system allows it, and through it where not. The kernel's copy into the page
-    /// cache costs CPU that the frame loop needs; the file is the same byte for byte either
-    /// way. false: every write through the page cache (a file read back at once is then
-    /// still in memory).
+    /// cache costs CPU that the frame loop needs. The file is the same either way (the same
+    /// bytes but for the modification times HDF5 stamps into its object headers). false:
+    /// every write through the page cache (a file read back at once is then still in memory).
     bool bypassPageCache = true;
     /// Scene units, metres per unit (> 0, finite): recorded as archive metadata
     /// `hairsr_metres_per_unit` and as the user property `.geom/.userProperties/

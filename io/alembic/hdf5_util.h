@@ -43,7 +43,7 @@ hid_t safeReadFapl();
 /// A new file-access property list (the caller closes it) for writing: a POSIX file driver of
 /// this module with the features of HDF5's own, plus discardWrites(). `bypassPageCache`: the
 /// page-aligned middle of each large write goes around the page cache (DirectWriter,
-/// direct_write.h); the file is the same byte for byte.
+/// direct_write.h); the same bytes reach the file.
 hid_t writerFapl(bool bypassPageCache);
 
 /// For a file opened through writerFapl() that is being abandoned (a write failed, the disk is

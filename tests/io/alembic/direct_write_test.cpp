@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: GPL-3.0-or-later
 // DirectWriter: large writes around the page cache give the same file as ordinary writes, at
 // any offset and length, and fall back to ordinary writes where O_DIRECT is refused. Curve
-// caches written either way are the same byte for byte, in both back ends.
+// caches written either way are the same: byte for byte on Ogawa; on HDF5 but for the
+// modification times HDF5 stamps into its object headers (seconds: two writes a second apart
+// differ there), so that the same size and the same samples read back are compared.
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
@@ -154,6 +156,7 @@ TEST(DirectWrite, CurveCachesAreTheSameEitherWayInBothBackEnds) {
     std::vector<Vec3f> p(strands * 4), v(strands * 4);
     for (CacheFormat format : {CacheFormat::Hdf5, CacheFormat::Ogawa}) {
         std::vector<std::vector<uint8_t>> files;
+        std::vector<std::vector<Vec3f>> samples;
         for (bool bypass : {true, false}) {
             CurveCacheOptions o;
             o.format = format;
@@ -174,13 +177,20 @@ TEST(DirectWrite, CurveCachesAreTheSameEitherWayInBothBackEnds) {
             files.push_back(readAll(out));
             CurveCacheReader r(out);
             ASSERT_EQ(r.info().frames, 3);
-            std::vector<Vec3f> back;
-            r.readPositions(2, back);
-            ASSERT_EQ(back.size(), p.size());
-            EXPECT_EQ(back.back().x, p.back().x);
-            EXPECT_EQ(back.back().y, p.back().y);
+            std::vector<Vec3f> all, back;
+            for (int f = 0; f < 3; ++f) {
+                r.readPositions(f, back);
+                ASSERT_EQ(back.size(), p.size());
+                all.insert(all.end(), back.begin(), back.end());
+                r.readVelocities(f, back);
+                all.insert(all.end(), back.begin(), back.end());
+            }
+            EXPECT_EQ(all[5 * p.size() - 1].y, p.back().y);  // frame 2's last position
+            samples.push_back(std::move(all));
         }
         EXPECT_GT(files[0].size(), size_t(3) * strands * 4 * 24);
-        EXPECT_TRUE(files[0] == files[1]) << "format " << int(format);
+        ASSERT_EQ(files[0].size(), files[1].size()) << "format " << int(format);
+        EXPECT_TRUE(std::memcmp(samples[0].data(), samples[1].data(), samples[0].size() * sizeof(Vec3f)) == 0);
+        if (format == CacheFormat::Ogawa) EXPECT_TRUE(files[0] == files[1]);
     }
 }
