@@ -97,7 +97,7 @@ void FrameWriterThread::finish() {
 
 std::vector<Vec3f> FrameWriterThread::spareVelocities() {
     std::lock_guard<std::mutex> lock(mMutex);
-    return std::move(mSpare);
+    return std::exchange(mSpare, {});
 }
 
 int FrameWriterThread::framesWritten() const {

@@ -758,10 +758,9 @@ int64_t Solver::Impl::followPack(const ShapePack& pk, const ShapeWork& w, PackSc
             if (pt >= count[l]) continue;
             const uint32_t i = first[l] + pt;
             const double L = RL[i];
-            const Vec3d q = freePosition(Pp, pt, l, L, X, i, rootT);
             if (collide && L > 0) {
                 slot[l] = asked;
-                qFirst[asked++] = q;
+                qFirst[asked++] = freePosition(Pp, pt, l, L, X, i, rootT);
             }
         }
         if (asked > 0) colliderQuery.batch(qFirst, size_t(asked), dFirst, nFirst, wFirst);
