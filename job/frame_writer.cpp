@@ -5,13 +5,23 @@
 #include <chrono>
 #include <utility>
 
+#if defined(__linux__)
+#include <pthread.h>
+#endif
+
 #include "core/base/error.h"
 
 namespace hairsr {
 
 FrameWriterThread::FrameWriterThread(Sink sink, size_t capacity)
     : mSink(std::move(sink)), mCapacity(std::max<size_t>(1, capacity)) {
-    mThread = std::thread([this] { run(); });
+    mThread = std::thread([this] {
+#if defined(__linux__)
+        // Named, so that profilers and `top -H` tell the writer from the compute threads.
+        pthread_setname_np(pthread_self(), "hairsr-writer");
+#endif
+        run();
+    });
 }
 
 FrameWriterThread::~FrameWriterThread() {

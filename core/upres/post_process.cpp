@@ -13,6 +13,10 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 #include "core/base/error.h"
 #include "core/base/progress.h"
 #include "core/collide/collider_query.h"
@@ -132,16 +136,6 @@ struct StrandPass {
     bool converged = true;   ///< lengths and collisions hold (for every strand, in a total)
 };
 
-/// A lower bound of the signed distance at `p` that is cheaper than asking it: none for a
-/// SignedDistance, the boxes and block minima of a ColliderQuery.
-inline double lowerBoundOf(const SignedDistance&, const Vec3d&) { return -1e300; }
-inline double lowerBoundOf(const ColliderQuery& q, const Vec3d& p) { return q.lowerBound(p); }
-
-/// True when asking a signed distance for its normal costs about nothing more than the distance:
-/// a ColliderQuery computes the gradient from the corner values the distance reads.
-template <typename Sdf>
-constexpr bool kNormalIsCheap = std::is_same_v<Sdf, ColliderQuery>;
-
 /// What every strand of a pass shares.
 template <typename Sdf>
 struct PassSettings {
@@ -149,160 +143,6 @@ struct PassSettings {
     double margin = 0, tolerance = 0, lipschitz = 0;
     double lengthTolerance = 1;  ///< relative; a pass holds when every segment is within it
     int maxPasses = 1;           ///< passes over a strand until it holds
-};
-
-/// One strand walked root to tip: follow-the-leader, with collision handling per particle when
-/// there is a signed distance. A strand's samples depend on each other (each is placed from its
-/// parent), and a sample pushed out of a collider is a long chain of queries, square roots and
-/// divisions that the processor must wait on. So a sample is placed in stages (begin(), then
-/// query() and lift() while it is inside, then finish()), and projectStrands() runs each stage
-/// for several strands in turn: their chains are independent and overlap in the processor. Each
-/// strand is computed exactly as it would be alone, so the order changes no bit.
-template <typename Sdf>
-class StrandWalker {
-public:
-    enum class Stage { Query, Lift, Finish };
-
-    void start(Vec3f* pts, const float* rest, uint32_t n) {
-        mPts = pts;
-        mRest = rest;
-        mN = n;
-        mI = 1;
-        mOut = StrandPass{};
-        if (n < 2) { mI = n; return; }
-        mParent = Vec3d(pts[0]);
-        mPrevDir = normalizedOr(Vec3d(pts[1]) - mParent, Vec3d(0, 0, 1));
-        mBound = -1e300;
-    }
-    bool done() const { return mI >= mN; }
-    const StrandPass& result() const { return mOut; }
-    Stage stage() const { return mStage; }
-
-    /// Places sample mI on the ray from its parent; decides whether it needs a query.
-    void begin(const PassSettings<Sdf>& ps) {
-        if (place(ps)) bound(ps, lowerBoundOf(*ps.sdf, mP));
-    }
-    /// begin() up to the collider's own lower bound: true when it needs it (at point()).
-    bool place(const PassSettings<Sdf>& ps) {
-        const uint32_t i = mI;
-        const Sdf* sdf = ps.sdf;
-        const double margin = ps.margin;
-        mLen = mRest ? double(mRest[i]) : distance(Vec3d(mPts[i]), Vec3d(mPts[i - 1]));
-        mP = mRest ? placeOnRay(mParent, Vec3d(mPts[i]), mPrevDir, mLen) : Vec3d(mPts[i]);
-        mQueried = false;
-        mStage = Stage::Finish;
-        if (!sdf) return false;
-        // mBound: a lower bound of the signed distance at the last placed sample (-inf: none).
-        // A sample placed at rest length `len` from it has at least that minus lipschitz * len
-        // (plus the float rounding of the stored parent): when that is already beyond the
-        // margin the sample would not be pushed, and its queries are skipped (it moves exactly
-        // as with them). Else the collider's own cheap bound may tell (ColliderQuery: bounding
-        // boxes, block minima).
-        if (mRest && ps.lipschitz > 0) {
-            const double slack =
-                1e-6 * (1.0 + mLen + std::max({std::fabs(mP.x), std::fabs(mP.y), std::fabs(mP.z)}));
-            const double lower = mBound - ps.lipschitz * (mLen + slack);
-            if (lower > margin) { mBound = lower; return false; }
-        }
-        return true;
-    }
-    /// The rest of begin(), given the collider's lower bound at point().
-    void bound(const PassSettings<Sdf>& ps, double lower) {
-        if (lower > ps.margin) { mBound = lower; return; }
-        mQueried = true;
-        mK = 0;
-        mKnown = false;
-        mStage = Stage::Query;
-    }
-    /// The sample being placed (what begin()'s lower bound and query() ask about).
-    const Vec3d& point() const { return mP; }
-    /// The pushed-out point that lift() asks about.
-    const Vec3d& liftPoint() const { return mQ; }
-
-    /// Asks the signed distance at the sample; inside the margin, finds the point pushed out.
-    void query(const PassSettings<Sdf>& ps) {
-        const Sdf& sdf = *ps.sdf;
-        const double margin = ps.margin;
-        // Most samples are outside: ask for the distance alone (unless the normal comes for
-        // free). Once a sample was found inside, its next check asks for the gradient at once
-        // (a level set computes it from the same corner values), saving a query per push. A
-        // signed distance returns the same distance with or without the normal.
-        const int k = mK;
-        Vec3d nrm;
-        mD = sdf(mP, k > 0 || kNormalIsCheap<Sdf> ? &nrm : nullptr);
-        if (kNormalIsCheap<Sdf>) return queried(ps, mD, nrm);
-        mKnown = true;
-        if (!(mD < margin)) { mStage = Stage::Finish; return; }
-        if (k == 0) mD = sdf(mP, &nrm);
-        queried(ps, mD, nrm);
-    }
-    /// The rest of query() given the distance `d` and the normal `nrm` at point().
-    void queried(const PassSettings<Sdf>& ps, double d, const Vec3d& nrm) {
-        const Sdf& sdf = *ps.sdf;
-        const double margin = ps.margin;
-        mD = d;
-        mKnown = true;
-        if (!(mD < margin)) { mStage = Stage::Finish; return; }
-        if (mK == 0) ++mOut.pushed;
-        mNormal = normalizedOr(nrm, Vec3d(0, 0, 1));
-        mQ = mP + mNormal * (margin - mD);
-        if (!mRest) {
-            pushOut(mP, sdf, margin);
-            mKnown = false;
-            mStage = Stage::Finish;
-            return;
-        }
-        mStage = Stage::Lift;
-    }
-
-    /// Lifts the sample above the plane of the pushed-out point, keeping its rest length.
-    void lift(const PassSettings<Sdf>& ps) {
-        Vec3d nq;
-        (*ps.sdf)(mQ, &nq);
-        lifted(nq);
-    }
-    /// The rest of lift() given the normal `nq` at liftPoint().
-    void lifted(const Vec3d& nq) {
-        mP = placeAbovePlane(mParent, mP, mQ, normalizedOr(nq, mNormal), mLen, mPrevDir);
-        mKnown = false;
-        mStage = ++mK < 8 ? Stage::Query : Stage::Finish;
-    }
-
-    /// Stores the sample and records what it left.
-    void finish(const PassSettings<Sdf>& ps) {
-        const uint32_t i = mI++;
-        const Vec3d p = mP;
-        if (mQueried) {
-            if (!mKnown) mD = (*ps.sdf)(Vec3d(roundToFloat(p)), nullptr);
-            mBound = mD;
-            mOut.minDistance = std::min(mOut.minDistance, mD);
-            if (mD < ps.margin - ps.tolerance) ++mOut.inside;
-        }
-        if (mLen > 0) mPrevDir = normalizedOr(p - mParent, mPrevDir);
-        // Follow the stored (float) point so that lengths hold as stored. roundToFloat(): GCC
-        // 12 would otherwise go on with the unrounded x and y here (core/base/vec.h).
-        const Vec3f s = roundToFloat(p);
-        mPts[i] = s;
-        if (mRest) {
-            const double L = distance(Vec3d(s), mParent);
-            mOut.maxLengthError = std::max(mOut.maxLengthError, mLen > 0 ? std::fabs(L - mLen) / mLen : L);
-        }
-        mParent = Vec3d(s);
-    }
-
-private:
-    Vec3f* mPts = nullptr;
-    const float* mRest = nullptr;
-    uint32_t mN = 0, mI = 0;
-    Vec3d mParent, mPrevDir;
-    double mBound = -1e300;
-    StrandPass mOut;
-    // The sample being placed.
-    Stage mStage = Stage::Finish;
-    double mLen = 0, mD = 0;
-    Vec3d mP, mQ, mNormal;
-    int mK = 0;
-    bool mQueried = false, mKnown = false;
 };
 
 /// Adds one strand's pass to a running total.
@@ -315,103 +155,480 @@ inline void accumulate(StrandPass& acc, const StrandPass& one) {
     acc.converged = acc.converged && one.converged;
 }
 
-/// Strands `strand(k)` for k in [begin, end), kLanes at a time, each stage of a sample run for
-/// every lane in turn (StrandWalker); returns their total. A strand whose pass left a sample
-/// inside the margin or a segment off its rest length gets another pass, up to ps.maxPasses
-/// (each strand is independent, so one that holds is not walked again). `rest` may be null (no
-/// length projection).
+/// How a pass asks its signed distance for a list of points. A ColliderQuery answers a list at
+/// once (batch(), lowerBounds(): four points at a time in AVX2) and computes the normal from the
+/// values the distance reads; a SignedDistance is asked point by point, the distance alone first.
+template <typename Sdf>
+struct Ask;
+
+template <>
+struct Ask<ColliderQuery> {
+    static constexpr bool kLowerBound = true;
+    static void lowerBounds(const ColliderQuery& q, const Vec3d* p, size_t n, double* out) { q.lowerBounds(p, n, out); }
+    /// The distance at each point and, where it is below `margin` (or `k[j] > 0`), the normal.
+    static void distances(const ColliderQuery& q, const Vec3d* p, const int*, size_t n, double, double* d,
+                          Vec3d* normal) {
+        q.batch(p, n, d, normal);
+    }
+    static void normals(const ColliderQuery& q, const Vec3d* p, size_t n, double* scratch, Vec3d* normal) {
+        q.batch(p, n, scratch, normal);
+    }
+};
+
+template <>
+struct Ask<SignedDistance> {
+    static constexpr bool kLowerBound = false;
+    static void lowerBounds(const SignedDistance&, const Vec3d*, size_t, double*) {}
+    // Most samples are outside: the distance alone, and the gradient (costly for a level set)
+    // only for a point inside. A sample already pushed once asks for both at once. A signed
+    // distance returns the same distance with or without the normal.
+    static void distances(const SignedDistance& sdf, const Vec3d* p, const int* k, size_t n, double margin,
+                          double* d, Vec3d* normal) {
+        for (size_t j = 0; j < n; ++j) {
+            d[j] = sdf(p[j], k[j] > 0 ? &normal[j] : nullptr);
+            if (k[j] == 0 && d[j] < margin) d[j] = sdf(p[j], &normal[j]);
+        }
+    }
+    static void normals(const SignedDistance& sdf, const Vec3d* p, size_t n, double*, Vec3d* normal) {
+        for (size_t j = 0; j < n; ++j) (void)sdf(p[j], &normal[j]);
+    }
+};
+
+#if defined(__x86_64__) || defined(__i386__)
+#define HAIRSR_FRONT_AVX2 1
+#endif
+
+std::atomic<bool> gVectorOn{true};  // setPostProcessVectorized()
+
+bool haveAvx2() {
+#if HAIRSR_FRONT_AVX2
+    static const bool yes = __builtin_cpu_supports("avx2");
+    return yes;
+#else
+    return false;
+#endif
+}
+
+/// The AVX2 path of StrandFront, where the processor has it and it is on.
+bool frontVectorized() { return haveAvx2() && gVectorOn.load(std::memory_order_relaxed); }
+
+/// Up to kFront strands walked root to tip together: follow-the-leader, with collision handling
+/// per particle when there is a signed distance. A strand's samples depend on each other (each
+/// is placed from its parent), and each sample is a chain of square roots and divisions that the
+/// processor must wait on; strands are independent. So each lane holds one strand, its state
+/// laid out lane by lane (structure of arrays), and each stage of a sample runs for every lane:
+/// placing a sample on the ray from its parent and storing it run four lanes at a time in AVX2
+/// registers, the same operations in the same order as the scalar code (no fused multiply-add,
+/// so every rounding is the same), and the signed-distance questions of a stage go to the
+/// collider as one list. A lane whose strand is done takes the next one. Each strand is computed
+/// exactly as it would be alone, so the order and the lanes change no bit.
+template <typename Sdf>
+class StrandFront {
+public:
+    static constexpr int kFront = 64;
+
+    StrandFront(const PassSettings<Sdf>& ps, std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
+                const float* rest)
+        : mPs(ps), mPositions(positions.data()), mOffsets(offsets.data()), mRestAll(rest), mVector(frontVectorized()) {}
+
+    /// Strands `strand(k)` for k in [begin, end); returns their total. A strand whose pass left a
+    /// sample inside the margin or a segment off its rest length gets another pass, up to
+    /// ps.maxPasses (each strand is independent, so one that holds is not walked again).
+    template <typename StrandOf>
+    StrandPass run(size_t begin, size_t end, StrandOf&& strandOf) {
+        StrandPass total;
+        size_t next = begin;
+        auto load = [&](int l) {
+            while (next < end) {
+                const size_t s = strandOf(next++);
+                if (mOffsets[s + 1] - mOffsets[s] < 2) continue;  // nothing to place
+                mStrand[l] = s;
+                mPasses[l] = 1;
+                mPushedAll[l] = 0;
+                start(l);
+                return true;
+            }
+            return false;
+        };
+        int active = 0;
+        for (int l = 0; l < kFront; ++l) {
+            mLive[l] = load(l);
+            active += mLive[l];
+            if (!mLive[l]) idle(l);
+        }
+        while (active > 0) {
+            int lanes = kFront;  // one past the last live lane
+            while (lanes > 0 && !mLive[lanes - 1]) --lanes;
+            const int groups = (lanes + 3) / 4;
+            for (int g = 0; g < groups; ++g) placeGroup(g);
+            if (mPs.sdf) collide(lanes);
+            for (int g = 0; g < groups; ++g) finishGroup(g);
+            for (int l = 0; l < lanes; ++l) {
+                if (!mLive[l] || mI[l] < mN[l]) continue;
+                // The pass measured what it left: each sample was placed after its parent, so its
+                // length and signed distance are final for this pass.
+                StrandPass one;
+                one.pushed = mPushed[l];
+                one.inside = mInside[l];
+                one.minDistance = mMinD[l];
+                one.maxLengthError = mMaxErr[l];
+                mPushedAll[l] += one.pushed;
+                one.converged = (!mRestAll || one.maxLengthError <= mPs.lengthTolerance) &&
+                                (!mPs.sdf || one.minDistance >= mPs.margin - mPs.tolerance);
+                if (!one.converged && mPasses[l] < mPs.maxPasses) {
+                    ++mPasses[l];
+                    start(l);
+                    continue;
+                }
+                one.pushed = mPushedAll[l];
+                one.passes = mPasses[l];
+                accumulate(total, one);
+                if (!load(l)) {
+                    mLive[l] = false;
+                    idle(l);
+                    --active;
+                }
+            }
+        }
+        return total;
+    }
+
+private:
+    /// Lane l at the root of its strand, for a new pass.
+    void start(int l) {
+        const uint32_t o = mOffsets[mStrand[l]];
+        mPts[l] = mPositions + o;
+        mRest[l] = mRestAll ? mRestAll + o : nullptr;
+        mN[l] = mOffsets[mStrand[l] + 1] - o;
+        mI[l] = 1;
+        const Vec3d root(mPts[l][0]);
+        const Vec3d dir = normalizedOr(Vec3d(mPts[l][1]) - root, Vec3d(0, 0, 1));
+        mParX[l] = root.x, mParY[l] = root.y, mParZ[l] = root.z;
+        mDirX[l] = dir.x, mDirY[l] = dir.y, mDirZ[l] = dir.z;
+        mBound[l] = -1e300;
+        mPushed[l] = 0;
+        mInside[l] = 0;
+        mMinD[l] = 1e300;
+        mMaxErr[l] = 0;
+    }
+    /// A lane with no strand: the vector stages read a harmless point for it and store nothing.
+    void idle(int l) {
+        static const Vec3f zero[2] = {};
+        static const float one[2] = {1.0f, 1.0f};
+        mPts[l] = const_cast<Vec3f*>(zero);
+        mRest[l] = mRestAll ? one : nullptr;
+        mN[l] = 2;
+        mI[l] = 1;
+        mParX[l] = mParY[l] = mParZ[l] = 0;
+        mDirX[l] = mDirY[l] = 0, mDirZ[l] = 1;
+        mBound[l] = -1e300;
+    }
+
+    // --- Placing: the sample on the ray from its parent (lengths), and whether to ask about it.
+
+    /// Sample mI[l] of lane l placed, as the scalar expressions have it; sets mNeed[l] when the
+    /// collider must be asked (no Lipschitz bound proves it beyond the margin).
+    void placeLane(int l) {
+        const uint32_t i = mI[l];
+        const Vec3d parent(mParX[l], mParY[l], mParZ[l]);
+        const Vec3d target(mPts[l][i]);
+        double len;
+        Vec3d p;
+        if (mRest[l]) {
+            len = double(mRest[l][i]);
+            p = placeOnRay(parent, target, Vec3d(mDirX[l], mDirY[l], mDirZ[l]), len);
+        } else {
+            len = distance(target, parent);  // parent: the stored sample before, in double
+            p = target;
+        }
+        mLen[l] = len;
+        mPX[l] = p.x, mPY[l] = p.y, mPZ[l] = p.z;
+        mNeed[l] = mPs.sdf != nullptr && mLive[l];
+        // mBound: a lower bound of the signed distance at the last placed sample (-inf: none).
+        // A sample placed at rest length `len` from it has at least that minus lipschitz * len
+        // (plus the float rounding of the stored parent): when that is already beyond the margin
+        // the sample would not be pushed, and its queries are skipped (it moves exactly as with
+        // them). Else the collider's own cheap bound may tell (ColliderQuery: bounding boxes,
+        // block minima).
+        if (mNeed[l] && mRest[l] && mPs.lipschitz > 0) {
+            const double slack = 1e-6 * (1.0 + len + std::max({std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)}));
+            const double lower = mBound[l] - mPs.lipschitz * (len + slack);
+            if (lower > mPs.margin) {
+                mBound[l] = lower;
+                mNeed[l] = false;
+            }
+        }
+    }
+#if HAIRSR_FRONT_AVX2
+    __attribute__((target("avx2"))) void placeGroupAvx2(int g);
+    __attribute__((target("avx2"))) void finishGroupAvx2(int g);
+#endif
+    void placeGroup(int g) {
+#if HAIRSR_FRONT_AVX2
+        if (mVector) return placeGroupAvx2(g);
+#endif
+        for (int l = 4 * g; l < 4 * g + 4; ++l) placeLane(l);
+    }
+
+    // --- Collisions: the lanes that need it, their questions asked as lists.
+
+    void collide(int lanes) {
+        const double margin = mPs.margin;
+        const Sdf& sdf = *mPs.sdf;
+        int n = 0;
+        for (int l = 0; l < lanes; ++l) {
+            mQueried[l] = false;
+            if (mNeed[l]) { mList[n] = l; mAt[n++] = Vec3d(mPX[l], mPY[l], mPZ[l]); }
+        }
+        if (n == 0) return;
+        if constexpr (Ask<Sdf>::kLowerBound) {
+            Ask<Sdf>::lowerBounds(sdf, mAt, size_t(n), mDist);
+            int m = 0;
+            for (int j = 0; j < n; ++j) {
+                const int l = mList[j];
+                if (mDist[j] > margin) { mBound[l] = mDist[j]; continue; }
+                mList[m] = l;
+                mAt[m++] = mAt[j];
+            }
+            n = m;
+        }
+        for (int j = 0; j < n; ++j) {
+            const int l = mList[j];
+            mQueried[l] = true;
+            mKnown[l] = false;
+            mK[l] = 0;
+        }
+        // Rounds: the lanes still inside are asked again after each lift, at most 8 times.
+        while (n > 0) {
+            for (int j = 0; j < n; ++j) mKs[j] = mK[mList[j]];
+            Ask<Sdf>::distances(sdf, mAt, mKs, size_t(n), margin, mDist, mNrm);
+            int lifting = 0;
+            for (int j = 0; j < n; ++j) {
+                const int l = mList[j];
+                const double d = mDist[j];
+                mD[l] = d;
+                mKnown[l] = true;
+                if (!(d < margin)) continue;
+                if (mK[l] == 0) ++mPushed[l];
+                const Vec3d normal = normalizedOr(mNrm[j], Vec3d(0, 0, 1));
+                const Vec3d p(mPX[l], mPY[l], mPZ[l]);
+                if (!mRest[l]) {
+                    // Collisions alone: the sample pushed out along the gradient.
+                    Vec3d q = p;
+                    pushOut(q, sdf, margin);
+                    mPX[l] = q.x, mPY[l] = q.y, mPZ[l] = q.z;
+                    mKnown[l] = false;
+                    continue;
+                }
+                mNormal[l] = normal;
+                mQ[l] = p + normal * (margin - d);
+                mList[lifting] = l;
+                mAt[lifting++] = mQ[l];
+            }
+            if (lifting == 0) break;
+            // Lifts: the sample above the plane of its pushed-out point, at its rest length.
+            Ask<Sdf>::normals(sdf, mAt, size_t(lifting), mDist, mNrm);
+            n = 0;
+            for (int j = 0; j < lifting; ++j) {
+                const int l = mList[j];
+                const Vec3d parent(mParX[l], mParY[l], mParZ[l]);
+                const Vec3d p = placeAbovePlane(parent, Vec3d(mPX[l], mPY[l], mPZ[l]), mQ[l],
+                                                normalizedOr(mNrm[j], mNormal[l]), mLen[l],
+                                                Vec3d(mDirX[l], mDirY[l], mDirZ[l]));
+                mPX[l] = p.x, mPY[l] = p.y, mPZ[l] = p.z;
+                mKnown[l] = false;
+                if (++mK[l] < 8) { mList[n] = l; mAt[n++] = p; }
+            }
+        }
+        // What a queried sample left: its distance (asked once more where the last move was not
+        // followed by a question), the smallest over the strand, the samples left too close.
+        for (int l = 0; l < lanes; ++l) {
+            if (!mQueried[l]) continue;
+            const Vec3d p(mPX[l], mPY[l], mPZ[l]);
+            if (!mKnown[l]) mD[l] = sdf(Vec3d(roundToFloat(p)), nullptr);
+            mBound[l] = mD[l];
+            mMinD[l] = std::min(mMinD[l], mD[l]);
+            if (mD[l] < margin - mPs.tolerance) ++mInside[l];
+        }
+    }
+
+    // --- Finishing: the sample stored, the state moved on to it.
+
+    void finishLane(int l) {
+        const Vec3d p(mPX[l], mPY[l], mPZ[l]);
+        const Vec3d parent(mParX[l], mParY[l], mParZ[l]);
+        const double len = mLen[l];
+        if (len > 0) {
+            const Vec3d dir = normalizedOr(p - parent, Vec3d(mDirX[l], mDirY[l], mDirZ[l]));
+            mDirX[l] = dir.x, mDirY[l] = dir.y, mDirZ[l] = dir.z;
+        }
+        // Follow the stored (float) point so that lengths hold as stored. roundToFloat(): GCC 12
+        // would otherwise go on with the unrounded x and y here (core/base/vec.h).
+        const Vec3f s = roundToFloat(p);
+        if (mLive[l]) mPts[l][mI[l]] = s;
+        if (mRest[l]) {
+            const double L = distance(Vec3d(s), parent);
+            mMaxErr[l] = std::max(mMaxErr[l], len > 0 ? std::fabs(L - len) / len : L);
+        }
+        mParX[l] = double(s.x), mParY[l] = double(s.y), mParZ[l] = double(s.z);
+        mI[l] += mLive[l];  // an idle lane stays at its harmless point
+    }
+    void finishGroup(int g) {
+#if HAIRSR_FRONT_AVX2
+        if (mVector) return finishGroupAvx2(g);
+#endif
+        for (int l = 4 * g; l < 4 * g + 4; ++l) finishLane(l);
+    }
+
+    const PassSettings<Sdf>& mPs;
+    Vec3f* mPositions;
+    const uint32_t* mOffsets;
+    const float* mRestAll;
+    bool mVector;  // placeGroupAvx2() and finishGroupAvx2()
+    // The strand of each lane.
+    Vec3f* mPts[kFront];
+    const float* mRest[kFront];
+    uint32_t mN[kFront], mI[kFront];
+    size_t mStrand[kFront], mPushedAll[kFront], mPushed[kFront], mInside[kFront];
+    int mPasses[kFront], mK[kFront];
+    bool mLive[kFront], mNeed[kFront], mQueried[kFront], mKnown[kFront];
+    // Lane by lane: the parent (the stored sample before), the direction of the segment before,
+    // the lower bound of the distance at the parent, the sample being placed and its length,
+    // what the pass measured.
+    alignas(32) double mParX[kFront], mParY[kFront], mParZ[kFront];
+    alignas(32) double mDirX[kFront], mDirY[kFront], mDirZ[kFront];
+    alignas(32) double mBound[kFront], mLen[kFront], mD[kFront];
+    alignas(32) double mPX[kFront], mPY[kFront], mPZ[kFront];
+    alignas(32) double mMinD[kFront], mMaxErr[kFront];
+    Vec3d mQ[kFront], mNormal[kFront];
+    // A stage's questions: the lanes, their points, the answers.
+    int mList[kFront], mKs[kFront];
+    Vec3d mAt[kFront], mNrm[kFront];
+    double mDist[kFront];
+};
+
+#if HAIRSR_FRONT_AVX2
+namespace front {
+using V = __m256d;
+__attribute__((target("avx2"))) inline V add(V a, V b) { return _mm256_add_pd(a, b); }
+__attribute__((target("avx2"))) inline V sub(V a, V b) { return _mm256_sub_pd(a, b); }
+__attribute__((target("avx2"))) inline V mul(V a, V b) { return _mm256_mul_pd(a, b); }
+__attribute__((target("avx2"))) inline V div(V a, V b) { return _mm256_div_pd(a, b); }
+__attribute__((target("avx2"))) inline V set1(double v) { return _mm256_set1_pd(v); }
+/// m ? b : a, lane by lane.
+__attribute__((target("avx2"))) inline V pick(V a, V b, V m) { return _mm256_blendv_pd(a, b, m); }
+/// dot(a, b) = a.x * b.x + a.y * b.y + a.z * b.z, left to right.
+__attribute__((target("avx2"))) inline V dot3(V ax, V ay, V az, V bx, V by, V bz) {
+    return add(add(mul(ax, bx), mul(ay, by)), mul(az, bz));
+}
+__attribute__((target("avx2"))) inline V absv(V a) { return _mm256_andnot_pd(set1(-0.0), a); }
+/// The floats at lanes' points, as doubles.
+__attribute__((target("avx2"))) inline void loadPoints(Vec3f* const* pts, const uint32_t* i, V& x, V& y, V& z) {
+    const Vec3f &a = pts[0][i[0]], &b = pts[1][i[1]], &c = pts[2][i[2]], &d = pts[3][i[3]];
+    x = _mm256_cvtps_pd(_mm_setr_ps(a.x, b.x, c.x, d.x));
+    y = _mm256_cvtps_pd(_mm_setr_ps(a.y, b.y, c.y, d.y));
+    z = _mm256_cvtps_pd(_mm_setr_ps(a.z, b.z, c.z, d.z));
+}
+}  // namespace front
+
+template <typename Sdf>
+__attribute__((target("avx2"))) void StrandFront<Sdf>::placeGroupAvx2(int g) {
+    using namespace front;
+    const int l0 = 4 * g;
+    // Lanes with and without rest lengths never mix in one pass (all or none have them).
+    V tx, ty, tz;
+    loadPoints(mPts + l0, mI + l0, tx, ty, tz);
+    const V px = _mm256_load_pd(mParX + l0), py = _mm256_load_pd(mParY + l0), pz = _mm256_load_pd(mParZ + l0);
+    V len, ox, oy, oz;
+    if (mRestAll) {
+        // placeOnRay(): parent + normalizedOr(target - parent, prevDir) * len.
+        len = _mm256_cvtps_pd(_mm_setr_ps(mRest[l0][mI[l0]], mRest[l0 + 1][mI[l0 + 1]], mRest[l0 + 2][mI[l0 + 2]],
+                                          mRest[l0 + 3][mI[l0 + 3]]));
+        const V vx = sub(tx, px), vy = sub(ty, py), vz = sub(tz, pz);
+        const V l = _mm256_sqrt_pd(dot3(vx, vy, vz, vx, vy, vz));
+        const V ok = _mm256_cmp_pd(l, set1(1e-30), _CMP_GT_OQ);
+        const V dx = pick(_mm256_load_pd(mDirX + l0), div(vx, l), ok);
+        const V dy = pick(_mm256_load_pd(mDirY + l0), div(vy, l), ok);
+        const V dz = pick(_mm256_load_pd(mDirZ + l0), div(vz, l), ok);
+        ox = add(px, mul(dx, len)), oy = add(py, mul(dy, len)), oz = add(pz, mul(dz, len));
+    } else {
+        // distance(target, parent) = length(target - parent); the sample stays where it is.
+        const V vx = sub(tx, px), vy = sub(ty, py), vz = sub(tz, pz);
+        len = _mm256_sqrt_pd(dot3(vx, vy, vz, vx, vy, vz));
+        ox = tx, oy = ty, oz = tz;
+    }
+    _mm256_store_pd(mLen + l0, len);
+    _mm256_store_pd(mPX + l0, ox);
+    _mm256_store_pd(mPY + l0, oy);
+    _mm256_store_pd(mPZ + l0, oz);
+    bool need = mPs.sdf != nullptr;
+    if (need && mRestAll && mPs.lipschitz > 0) {
+        // 1e-6 * (1.0 + len + max(|x|, |y|, |z|)); lower = bound - lipschitz * (len + slack).
+        const V m = _mm256_max_pd(_mm256_max_pd(absv(ox), absv(oy)), absv(oz));
+        const V slack = mul(set1(1e-6), add(add(set1(1.0), len), m));
+        const V b = _mm256_load_pd(mBound + l0);
+        const V lower = sub(b, mul(set1(mPs.lipschitz), add(len, slack)));
+        const V far = _mm256_cmp_pd(lower, set1(mPs.margin), _CMP_GT_OQ);
+        _mm256_store_pd(mBound + l0, pick(b, lower, far));
+        const int farMask = _mm256_movemask_pd(far);
+        for (int k = 0; k < 4; ++k) mNeed[l0 + k] = mLive[l0 + k] && !(farMask >> k & 1);
+        return;
+    }
+    for (int k = 0; k < 4; ++k) mNeed[l0 + k] = need && mLive[l0 + k];
+}
+
+template <typename Sdf>
+__attribute__((target("avx2"))) void StrandFront<Sdf>::finishGroupAvx2(int g) {
+    using namespace front;
+    const int l0 = 4 * g;
+    const V x = _mm256_load_pd(mPX + l0), y = _mm256_load_pd(mPY + l0), z = _mm256_load_pd(mPZ + l0);
+    const V px = _mm256_load_pd(mParX + l0), py = _mm256_load_pd(mParY + l0), pz = _mm256_load_pd(mParZ + l0);
+    const V len = _mm256_load_pd(mLen + l0);
+    const V positive = _mm256_cmp_pd(len, set1(0.0), _CMP_GT_OQ);
+    {
+        // len > 0: prevDir = normalizedOr(p - parent, prevDir).
+        const V vx = sub(x, px), vy = sub(y, py), vz = sub(z, pz);
+        const V l = _mm256_sqrt_pd(dot3(vx, vy, vz, vx, vy, vz));
+        const V ok = _mm256_and_pd(positive, _mm256_cmp_pd(l, set1(1e-30), _CMP_GT_OQ));
+        _mm256_store_pd(mDirX + l0, pick(_mm256_load_pd(mDirX + l0), div(vx, l), ok));
+        _mm256_store_pd(mDirY + l0, pick(_mm256_load_pd(mDirY + l0), div(vy, l), ok));
+        _mm256_store_pd(mDirZ + l0, pick(_mm256_load_pd(mDirZ + l0), div(vz, l), ok));
+    }
+    // The stored float point, and the parent moved on to it.
+    const __m128 fx = _mm256_cvtpd_ps(x), fy = _mm256_cvtpd_ps(y), fz = _mm256_cvtpd_ps(z);
+    const V sx = _mm256_cvtps_pd(fx), sy = _mm256_cvtps_pd(fy), sz = _mm256_cvtps_pd(fz);
+    alignas(16) float ax[4], ay[4], az[4];
+    _mm_store_ps(ax, fx);
+    _mm_store_ps(ay, fy);
+    _mm_store_ps(az, fz);
+    for (int k = 0; k < 4; ++k)
+        if (mLive[l0 + k]) mPts[l0 + k][mI[l0 + k]] = Vec3f(ax[k], ay[k], az[k]);
+    if (mRestAll) {
+        // L = distance(Vec3d(s), parent); error = len > 0 ? |L - len| / len : L.
+        const V vx = sub(sx, px), vy = sub(sy, py), vz = sub(sz, pz);
+        const V L = _mm256_sqrt_pd(dot3(vx, vy, vz, vx, vy, vz));
+        const V err = pick(L, div(absv(sub(L, len)), len), positive);
+        const V worst = _mm256_load_pd(mMaxErr + l0);
+        // std::max(worst, err) = worst < err ? err : worst.
+        _mm256_store_pd(mMaxErr + l0, pick(worst, err, _mm256_cmp_pd(worst, err, _CMP_LT_OQ)));
+    }
+    _mm256_store_pd(mParX + l0, sx);
+    _mm256_store_pd(mParY + l0, sy);
+    _mm256_store_pd(mParZ + l0, sz);
+    for (int k = 0; k < 4; ++k) mI[l0 + k] += mLive[l0 + k];
+}
+#endif
+
+/// The grain of the parallel loops over strands that projectStrands() walks.
+constexpr size_t kStrandsPerTask = 256;
+
+/// Strands `strand(k)` for k in [begin, end) (StrandFront); returns their total. `rest` may be
+/// null (no length projection).
 template <typename Sdf, typename StrandOf>
 StrandPass projectStrands(size_t begin, size_t end, StrandOf&& strand, std::vector<Vec3f>& positions,
                           const std::vector<uint32_t>& offsets, const float* rest, const PassSettings<Sdf>& ps) {
-    using Walker = StrandWalker<Sdf>;
-    constexpr int kLanes = 8;
-    Walker lane[kLanes];
-    bool live[kLanes];
-    size_t strandOf[kLanes];
-    int passes[kLanes];
-    size_t pushed[kLanes];
-    StrandPass total;
-    size_t next = begin;
-    auto startOn = [&](int l, size_t s) {
-        lane[l].start(positions.data() + offsets[s], rest ? rest + offsets[s] : nullptr, offsets[s + 1] - offsets[s]);
-    };
-    auto load = [&](int l) {
-        while (next < end) {
-            const size_t s = strand(next++);
-            startOn(l, s);
-            strandOf[l] = s;
-            passes[l] = 1;
-            pushed[l] = 0;
-            if (!lane[l].done()) return true;
-        }
-        return false;
-    };
-    int active = 0;
-    for (int l = 0; l < kLanes; ++l) active += (live[l] = load(l));
-    // A ColliderQuery answers the lanes' questions of one stage together (batch(), AVX2).
-    constexpr bool kBatched = std::is_same_v<Sdf, ColliderQuery>;
-    static_assert(!kBatched || kLanes <= int(ColliderQuery::kBatch));
-    int ask[kLanes];
-    Vec3d at[kLanes], nrm[kLanes];
-    double dist[kLanes];
-    while (active > 0) {
-        if constexpr (kBatched) {
-            int n = 0;
-            for (int l = 0; l < kLanes; ++l)
-                if (live[l] && lane[l].place(ps)) { ask[n] = l; at[n++] = lane[l].point(); }
-            if (n > 0) ps.sdf->lowerBounds(at, size_t(n), dist);
-            for (int k = 0; k < n; ++k) lane[ask[k]].bound(ps, dist[k]);
-            // The lanes at `stage`, each with the point it asks about, answered in one batch.
-            auto askAt = [&](typename Walker::Stage stage) {
-                int m = 0;
-                for (int l = 0; l < kLanes; ++l)
-                    if (live[l] && lane[l].stage() == stage) {
-                        ask[m] = l;
-                        at[m++] = stage == Walker::Stage::Query ? lane[l].point() : lane[l].liftPoint();
-                    }
-                if (m > 0) ps.sdf->batch(at, size_t(m), dist, nrm);
-                return m;
-            };
-            for (bool busy = true; busy;) {
-                n = askAt(Walker::Stage::Query);
-                for (int k = 0; k < n; ++k) lane[ask[k]].queried(ps, dist[k], nrm[k]);
-                const int lifting = askAt(Walker::Stage::Lift);
-                for (int k = 0; k < lifting; ++k) lane[ask[k]].lifted(nrm[k]);
-                busy = n > 0 || lifting > 0;
-            }
-        } else {
-            for (int l = 0; l < kLanes; ++l)
-                if (live[l]) lane[l].begin(ps);
-            for (bool busy = true; busy;) {
-                busy = false;
-                for (int l = 0; l < kLanes; ++l)
-                    if (live[l] && lane[l].stage() == Walker::Stage::Query) { lane[l].query(ps); busy = true; }
-                for (int l = 0; l < kLanes; ++l)
-                    if (live[l] && lane[l].stage() == Walker::Stage::Lift) { lane[l].lift(ps); busy = true; }
-            }
-        }
-        for (int l = 0; l < kLanes; ++l) {
-            if (!live[l]) continue;
-            lane[l].finish(ps);
-            if (!lane[l].done()) continue;
-            // The pass measured what it left: each sample was placed after its parent, so its
-            // length and signed distance are final for this pass.
-            StrandPass one = lane[l].result();
-            pushed[l] += one.pushed;
-            one.converged = (!rest || one.maxLengthError <= ps.lengthTolerance) &&
-                            (!ps.sdf || one.minDistance >= ps.margin - ps.tolerance);
-            if (!one.converged && passes[l] < ps.maxPasses) {
-                ++passes[l];
-                startOn(l, strandOf[l]);
-                continue;
-            }
-            one.pushed = pushed[l];
-            one.passes = passes[l];
-            accumulate(total, one);
-            if (!load(l)) { live[l] = false; --active; }
-        }
-    }
-    return total;
+    StrandFront<Sdf> front(ps, positions, offsets, rest);
+    return front.run(begin, end, strand);
 }
 
 /// Every non-root sample with a signed distance below `margin` pushed out (pushOut()).
@@ -472,11 +689,14 @@ std::vector<uint32_t> spatialOrder(const std::vector<Vec3f>& positions, const st
     return order;
 }
 
+bool postProcessVectorized() { return frontVectorized(); }
+void setPostProcessVectorized(bool on) { gVectorOn.store(on); }
+
 void lengthProjection(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
                       const std::vector<float>& restLengths) {
     checkLayout(positions, offsets, &restLengths, "length projection");
     PassSettings<SignedDistance> ps;  // one pass: every segment at its rest length
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, offsets.size() - 1, 64), [&](const tbb::blocked_range<size_t>& r) {
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, offsets.size() - 1, kStrandsPerTask), [&](const tbb::blocked_range<size_t>& r) {
         (void)projectStrands(r.begin(), r.end(), [](size_t k) { return k; }, positions, offsets, restLengths.data(), ps);
     });
 }
@@ -576,8 +796,9 @@ PostProcessReport postProcessWith(std::vector<Vec3f>& positions, const std::vect
     ps.lengthTolerance = rep.lengthsRun ? options.lengthTolerance : 1e300;
     ps.maxPasses = options.maxIterations;
     checkCancelled(progress);
+    // Ranges of a few fronts (StrandFront::kFront strands) each, so that lanes refill.
     const StrandPass total = tbb::parallel_reduce(
-        tbb::blocked_range<size_t>(0, n, 64), StrandPass{},
+        tbb::blocked_range<size_t>(0, n, kStrandsPerTask), StrandPass{},
         [&](const tbb::blocked_range<size_t>& r, StrandPass acc) {
             accumulate(acc, projectStrands(
                                 r.begin(), r.end(), [&](size_t k) { return order ? size_t((*order)[k]) : k; },

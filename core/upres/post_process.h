@@ -94,7 +94,9 @@ size_t collisionProjection(std::vector<Vec3f>& positions, const std::vector<uint
 /// disabled, `restLengths` is empty (lengths) or `sdf` is null/empty (collisions). With collisions,
 /// strands are visited in the spatial (Morton) order of their roots, so that neighbouring queries
 /// hit the same voxels in the cache; every strand is processed alone, so results do not depend
-/// on the order or on the thread count. Throws Cancelled through `progress`.
+/// on the order or on the thread count. Strands are walked 64 at a time, each stage of a sample
+/// for all of them in turn (docs/architecture.md, "The post-process"). Throws Cancelled through
+/// `progress`.
 PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,
                               const std::vector<float>& restLengths, const SignedDistance* sdf,
                               const PostProcessOptions& options = {}, Progress* progress = nullptr);
@@ -116,6 +118,14 @@ PostProcessReport postProcess(std::vector<Vec3f>& positions, const std::vector<u
 /// [strands + 1]): neighbours in this order are neighbours on the scalp, so their signed-distance
 /// queries hit the same voxels in the cache. ValueError on a bad layout.
 std::vector<uint32_t> spatialOrder(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets);
+
+/// Whether the post-process places and stores samples four strands at a time in AVX2 registers:
+/// the processor has AVX2 and setPostProcessVectorized(false) did not turn it off. The vector
+/// path and the scalar one give the same bits (the same operations in the same order).
+bool postProcessVectorized();
+/// Turns the AVX2 path off (false) or back on, process-wide: for tests and benchmarks that
+/// compare it with the scalar path.
+void setPostProcessVectorized(bool on);
 
 /// Max over segments of |L - L0| / L0 (|L| for L0 = 0).
 double maxLengthError(const std::vector<Vec3f>& positions, const std::vector<uint32_t>& offsets,

@@ -391,3 +391,65 @@ TEST(PostProcess, TheInlinedColliderQueryMovesEverySampleAsTheSetDoes) {
     postProcess(d.positions, d.offsets, d.rest, static_cast<const SignedDistance*>(nullptr), opt);
     EXPECT_TRUE(sameBits(c.positions, d.positions));
 }
+
+TEST(PostProcess, TheVectorPathPlacesEverySampleAsTheScalarOne) {
+    // Samples placed and stored four strands at a time in AVX2 against one at a time, in every
+    // form of the pass: lengths and collisions (the bake's ColliderQuery, a plain SignedDistance),
+    // lengths alone, collisions alone. Strands of many lengths (empty, one point, 2 to 40), more
+    // of them than the 64 lanes, so that lanes fall idle and take new strands at every sample.
+    if (!postProcessVectorized()) GTEST_SKIP() << "no AVX2 on this processor";
+    ColliderSet set;
+    set.add(makeMeshCollider(test::icosphere({0, 0, 0}, 1.0, 3), 0.04));
+    set.add(std::make_unique<CapsuleCollider>(Vec3d(0, -1.9, 0), Vec3d(0, -0.9, 0), 0.35));
+    ColliderQuery query(set);
+    std::vector<Box3d> boxes;
+    for (size_t c = 0; c < set.size(); ++c) boxes.push_back(worldBounds(set[c]));
+    query.setBounds(boxes, 0.02);
+    SignedDistance exact = [&set](const Vec3d& p, Vec3d* n) { return set.signedDistance(p, n); };
+    Polylines input;
+    {
+        std::mt19937_64 rng(17);
+        std::uniform_real_distribution<double> U(-1, 1);
+        for (int s = 0; s < 700; ++s) {
+            const int samples = s % 41 == 0 ? 0 : (s % 29 == 0 ? 1 : 2 + int(rng() % 39));
+            const Vec3d n = normalizedOr(Vec3d(U(rng), U(rng), U(rng)), Vec3d(0, 0, 1));
+            const Vec3d dir = normalizedOr(Vec3d(U(rng), U(rng), U(rng)) * 0.8 + n * (s % 3 == 0 ? -1.0 : 0.5), n);
+            for (int j = 0; j < samples; ++j) {
+                input.positions.push_back(Vec3f(n + dir * (0.04 * j) + Vec3d(U(rng), U(rng), U(rng)) * 0.004));
+                input.rest.push_back(j ? 0.04f + 0.002f * float(j % 3) : 0.0f);
+            }
+            input.offsets.push_back(uint32_t(input.positions.size()));
+        }
+    }
+    PostProcessOptions both;
+    both.margin = 0.01;
+    PostProcessOptions lengths = both;
+    lengths.collisions = false;
+    PostProcessOptions collisions = both;
+    collisions.lengths = false;
+    struct Form {
+        const char* name;
+        PostProcessOptions options;
+        bool exact;
+    };
+    for (const Form& form : {Form{"lengths and collisions, ColliderQuery", both, false},
+                             Form{"lengths and collisions, SignedDistance", both, true},
+                             Form{"lengths alone", lengths, false}, Form{"collisions alone", collisions, false},
+                             Form{"collisions alone, SignedDistance", collisions, true}}) {
+        PostProcessReport report[2];
+        Polylines out[2];
+        for (int vector = 0; vector < 2; ++vector) {
+            setPostProcessVectorized(vector == 1);
+            out[vector] = input;
+            Polylines& p = out[vector];
+            report[vector] = form.exact ? postProcess(p.positions, p.offsets, p.rest, &exact, form.options)
+                                        : postProcess(p.positions, p.offsets, p.rest, &query, form.options);
+        }
+        setPostProcessVectorized(true);
+        EXPECT_TRUE(sameBits(out[0].positions, out[1].positions)) << form.name;
+        expectSameOutcome(report[0], report[1]);
+        EXPECT_EQ(report[0].minSignedDistance, report[1].minSignedDistance) << form.name;
+        EXPECT_FALSE(sameBits(out[0].positions, input.positions)) << form.name << ": nothing moved";
+        if (form.options.collisions) EXPECT_GT(report[1].samplesPushed, 500u) << form.name;
+    }
+}
