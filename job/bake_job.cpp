@@ -257,13 +257,13 @@ BakeStats BakeJob::run(FrameSink& sink, Progress* progress) {
                     havePreviousGuides = true;
                     return;
                 }
-                std::vector<Vec3f> p =
-                    frames.make(f, guidePositions, &ds, progress, havePreviousGuides ? &previousGuides : nullptr);
+                std::vector<Vec3f> p = frames.make(f, guidePositions, &ds, progress,
+                                                   havePreviousGuides ? &previousGuides : nullptr, writer.spareBuffer());
                 previousGuides = guidePositions;
                 havePreviousGuides = true;
                 // Velocities into a buffer the writer is done with, and this frame kept for the
                 // next one's, in one parallel sweep (these are frames of tens of megabytes).
-                std::vector<Vec3f> v = writer.spareVelocities();
+                std::vector<Vec3f> v = writer.spareBuffer();
                 v.resize(p.size());
                 const bool haveVelocity = previous.size() == p.size();
                 previous.resize(p.size());

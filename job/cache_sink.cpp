@@ -16,6 +16,7 @@ void CacheSink::begin(const BakeLayout& layout) {
     o.firstFrame = layout.frames.first;
     // The cache conventions of docs/formats.md: units, root uv, ids.
     o.metresPerUnit = layout.metresPerUnit;
+    o.velocitiesGiven = true;  // the bake writes its own (FrameSink::write())
     o.rootUVs = layout.rootUVs;
     o.guideIds = layout.guideIds;
     o.strandIds.resize(layout.curvePoints.size());
@@ -25,7 +26,10 @@ void CacheSink::begin(const BakeLayout& layout) {
 
 void CacheSink::write(int frame, const std::vector<Vec3f>& positions, const std::vector<Vec3f>& velocities) {
     if (!mWriter) throw ValueError("cache sink: write() before begin()");
-    mWriter->writeFrame(positions.data(), velocities.empty() ? nullptr : velocities.data());
+    if (velocities.size() != positions.size())
+        throw ValueError("cache sink: frame " + std::to_string(frame) + ": " + std::to_string(velocities.size()) +
+                         " velocities for " + std::to_string(positions.size()) + " points");
+    mWriter->writeFrame(positions.data(), velocities.data());
 }
 
 void CacheSink::finish() {

@@ -13,6 +13,10 @@
 
 namespace hairsr {
 
+namespace {
+constexpr size_t kSpareBuffers = 2;
+}  // namespace
+
 FrameWriterThread::FrameWriterThread(Sink sink, size_t capacity)
     : mSink(std::move(sink)), mCapacity(std::max<size_t>(1, capacity)) {
     mThread = std::thread([this] {
@@ -58,7 +62,10 @@ void FrameWriterThread::run() {
         {
             std::lock_guard<std::mutex> lock(mMutex);
             mBusy = false;
-            if (mSpare.empty()) mSpare = std::move(f.velocities);
+            // The written frame's buffers back to the pool, up to what one frame in the making
+            // takes (its positions, its velocities); the rest are freed with `f`.
+            for (std::vector<Vec3f>* b : {&f.positions, &f.velocities})
+                if (b->capacity() > 0 && mSpare.size() < kSpareBuffers) mSpare.push_back(std::move(*b));
             mSinkMs += ms;
             if (error) {
                 mError = error;
@@ -105,9 +112,12 @@ void FrameWriterThread::finish() {
     rethrowIfFailed();
 }
 
-std::vector<Vec3f> FrameWriterThread::spareVelocities() {
+std::vector<Vec3f> FrameWriterThread::spareBuffer() {
     std::lock_guard<std::mutex> lock(mMutex);
-    return std::exchange(mSpare, {});
+    if (mSpare.empty()) return {};
+    std::vector<Vec3f> b = std::move(mSpare.back());
+    mSpare.pop_back();
+    return b;
 }
 
 int FrameWriterThread::framesWritten() const {

@@ -47,10 +47,11 @@ public:
     /// Wall time spent inside the sink (ms) and time push() spent blocked on a full queue (ms).
     double sinkMs() const;
     double waitMs() const;
-    /// A velocity buffer of a frame already written, for the next frame to fill (its size and
-    /// contents are those of that frame); empty when none is free. Reusing it spares the
-    /// allocation, the page faults and the zeroing of a new buffer of tens of megabytes.
-    std::vector<Vec3f> spareVelocities();
+    /// A buffer of a frame already written (its positions or its velocities), for the next frame
+    /// to fill; its size and contents are those of that frame. Empty when none is free. Reusing
+    /// it spares the allocation, the page faults and the zeroing of a new buffer of tens of
+    /// megabytes: after the first frames, a bake allocates no frame buffer.
+    std::vector<Vec3f> spareBuffer();
 
 private:
     void run();
@@ -61,7 +62,7 @@ private:
     mutable std::mutex mMutex;
     std::condition_variable mHasWork, mHasRoom;
     std::deque<Frame> mQueue;
-    std::vector<Vec3f> mSpare;  // velocities of a written frame
+    std::vector<std::vector<Vec3f>> mSpare;  // buffers of written frames (at most kSpareBuffers)
     bool mClosing = false, mStop = false, mBusy = false, mJoined = false;
     std::exception_ptr mError;
     int mWritten = 0;

@@ -20,7 +20,7 @@ if [ "$sanitize" = io ] || [ "$sanitize" = full ]; then
   cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Release -DHAIRSR_BUILD_BENCH=OFF \
     -DHAIRSR_SANITIZE=address,undefined -DHAIRSR_SANITIZE_CLI="$cli" >/dev/null
   targets=(test_io_curves test_io_input_files test_io_alembic test_io_mesh test_scene_file
-           test_scene_hardening test_base_atomic_file test_base_vec fuzz_cyhair fuzz_usc_data fuzz_tressfx
+           test_scene_hardening test_base_atomic_file test_base_vec test_base_huge_pages fuzz_cyhair fuzz_usc_data fuzz_tressfx
            fuzz_obj_polylines fuzz_curve_cache fuzz_ogawa fuzz_mesh fuzz_scene)
   [ "$cli" = ON ] && targets+=(hairsr hairsr-bake test_cli test_cli_inputs test_bake_job)
   cmake --build build-asan --parallel "${HAIRSR_JOBS:-$(nproc)}" --target "${targets[@]}"

@@ -1,4 +1,4 @@
 # SPDX-License-Identifier: GPL-3.0-or-later
 hairsr_module(hairsr_base
-  SOURCES progress.cpp transform.cpp tri_mesh.cpp atomic_file.cpp input_file.cpp
+  SOURCES huge_pages.cpp progress.cpp transform.cpp tri_mesh.cpp atomic_file.cpp input_file.cpp
   PUBLIC_LIBS Threads::Threads)

@@ -159,8 +159,13 @@ struct ColliderQuerySimd {
         const __m128i ok = _mm_and_si128(_mm_cmpgt_epi32(a, _mm_set1_epi32(-1)), _mm_cmpgt_epi32(_mm_set1_epi32(n), a));
         return _mm256_castsi256_pd(_mm256_cvtepi32_epi64(ok));
     }
-    HAIRSR_AVX2 static __m256d gather(const float* base, __m256i idx) {
-        return _mm256_cvtps_pd(_mm256_i64gather_ps(base, idx, 4));
+    /// base[idx] and base[idx + 1] of each lane, as doubles.
+    HAIRSR_AVX2 static void gatherPair(const float* base, __m256i idx, __m256d& lo, __m256d& hi) {
+        const __m256i pairs = _mm256_i64gather_epi64(reinterpret_cast<const long long*>(base), idx, 4);
+        // Lane k holds (base[idx_k], base[idx_k + 1]) as floats 2k, 2k + 1: evens then odds.
+        const __m256 split = _mm256_permutevar8x32_ps(_mm256_castsi256_ps(pairs), _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7));
+        lo = _mm256_cvtps_pd(_mm256_castps256_ps128(split));
+        hi = _mm256_cvtps_pd(_mm256_extractf128_ps(split, 1));
     }
 
     /// DenseLevelSet::farDistance() at rest-frame points `r` outside the padded bounds: the
@@ -223,9 +228,13 @@ struct ColliderQuerySimd {
         idx = _mm256_and_si256(idx, _mm256_castpd_si256(ok));  // lanes not answered read cell 0
         const float* base = g.values.data();
         const int64_t sx = g.strideX, sy = g.strideY;
-        const __m256d v000 = gather(base, idx), v001 = gather(base + 1, idx), v010 = gather(base + sy, idx),
-                      v011 = gather(base + sy + 1, idx), v100 = gather(base + sx, idx), v101 = gather(base + sx + 1, idx),
-                      v110 = gather(base + sx + sy, idx), v111 = gather(base + sx + sy + 1, idx);
+        // The corners in z pairs (cells c and c + 1 lie next to each other): one 64-bit gather
+        // reads both values of each of the four points.
+        __m256d v000, v001, v010, v011, v100, v101, v110, v111;
+        gatherPair(base, idx, v000, v001);
+        gatherPair(base + sy, idx, v010, v011);
+        gatherPair(base + sx, idx, v100, v101);
+        gatherPair(base + sx + sy, idx, v110, v111);
         // DenseLevelSet::interpolate().
         const __m256d x00 = lerp(v000, v100, t.x), x10 = lerp(v010, v110, t.x);
         const __m256d x01 = lerp(v001, v101, t.x), x11 = lerp(v011, v111, t.x);

@@ -47,7 +47,8 @@ void DenseFrames::setUpres(const Upres* upres) {
 }
 
 std::vector<Vec3f> DenseFrames::make(int frame, const std::vector<Vec3f>& guides, DenseFrameStats* stats,
-                                     Progress* progress, const std::vector<Vec3f>* previousGuides) {
+                                     Progress* progress, const std::vector<Vec3f>* previousGuides,
+                                     std::vector<Vec3f> buffer) {
     const Upres& up = *mUpres;
     const RigidTransform head = mScene.headMotion.at(frame);
     auto t0 = std::chrono::steady_clock::now();
@@ -59,6 +60,7 @@ std::vector<Vec3f> DenseFrames::make(int frame, const std::vector<Vec3f>& guides
         g.head = head;
         g.previous = previousGuides;
         if (previousGuides) g.previousHead = mScene.headMotion.at(frame - 1);
+        g.buffer = &buffer;
         dense = mSr.strands(GeometryImage(), up, g);
         srMs = msSince(t0);
     } else if (mMethod == Method::Sr) {

@@ -37,10 +37,11 @@ public:
     /// Dense positions [dense x samples] for `frame`, from guide positions [guides x samples]
     /// (world). Poses the colliders at `frame`. Not thread-safe (colliders are posed).
     /// `previousGuides`: frame - 1's guide positions for an SR model with temporal input (null
-    /// = none, as on the first frame).
+    /// = none, as on the first frame). `buffer`: a frame buffer the caller is done with, filled
+    /// instead of a new one where the method allows (the per-strand SR stage).
     std::vector<Vec3f> make(int frame, const std::vector<Vec3f>& guidePositions,
                             DenseFrameStats* stats = nullptr, Progress* progress = nullptr,
-                            const std::vector<Vec3f>* previousGuides = nullptr);
+                            const std::vector<Vec3f>* previousGuides = nullptr, std::vector<Vec3f> buffer = {});
     /// The post-process of this method (length projection, collisions posed at `frame`) applied
     /// to dense positions [dense x samples] made elsewhere; make() ends with it.
     std::vector<Vec3f> postProcessed(int frame, std::vector<Vec3f> dense, DenseFrameStats* stats = nullptr,

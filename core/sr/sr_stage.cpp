@@ -98,7 +98,8 @@ SuperResolve makeStrandStage(std::shared_ptr<SrModel> model, const Upres& up, co
         }
         cur = headSpaceOffsets(u.guides(), *g.positions, g.head);
         prev = g.previous && st->model->config().temporal ? headSpaceOffsets(u.guides(), *g.previous, g.previousHead) : cur;
-        std::vector<Vec3f> out = mixStrands(u.dense(), st->features, st->weights, cur, prev, g.head);
+        std::vector<Vec3f> out = mixStrands(u.dense(), st->features, st->weights, cur, prev, g.head,
+                                            g.buffer ? std::move(*g.buffer) : std::vector<Vec3f>());
         u.snapGuides(out, *g.positions);
         return out;
     });

@@ -25,6 +25,9 @@ struct SrGuideFrame {
     RigidTransform head;
     const std::vector<Vec3f>* previous = nullptr;
     RigidTransform previousHead;
+    /// Optional: a dense frame buffer the caller is done with; the per-strand stage fills it
+    /// (moving it out) instead of allocating one. Its contents do not matter.
+    std::vector<Vec3f>* buffer = nullptr;
 };
 
 /// The super-resolution step: an HR deformation field from an LR one (the network). The

@@ -219,7 +219,7 @@ MixKernel chooseMixKernel() {
 
 std::vector<Vec3f> mixStrands(const BoundStrands& D, const SrStrandFeatures& f, const std::vector<float>& weights,
                               const std::vector<Vec3f>& offsets, const std::vector<Vec3f>& prevOffsets,
-                              const RigidTransform& head) {
+                              const RigidTransform& head, std::vector<Vec3f> into) {
     const uint32_t P = D.samples;
     const size_t N = D.count(), K = size_t(f.neighbours);
     if (f.strands != N || f.samples != P || offsets.size() != f.guides * P || prevOffsets.size() != offsets.size() ||
@@ -231,7 +231,8 @@ std::vector<Vec3f> mixStrands(const BoundStrands& D, const SrStrandFeatures& f, 
     static_assert(sizeof(Vec3f) == 3 * sizeof(float), "Vec3f arrays are read as floats");
     const float* cur = reinterpret_cast<const float*>(offsets.data());
     const float* prev = reinterpret_cast<const float*>(prevOffsets.data());
-    std::vector<Vec3f> out(N * P);
+    std::vector<Vec3f> out = std::move(into);
+    out.resize(N * P);  // every element is written below
     tbb::parallel_for(tbb::blocked_range<size_t>(0, N, 256), [&](const tbb::blocked_range<size_t>& r) {
         std::vector<double> acc(3 * size_t(P));
         for (size_t s = r.begin(); s != r.end(); ++s) {

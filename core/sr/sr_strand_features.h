@@ -77,8 +77,10 @@ std::vector<Vec3f> headSpaceOffsets(const BoundStrands& strands, const std::vect
 /// Dense positions [N x P] world: o_s = sum_k a_sk o_k + b_sk (o_k - oPrev_k) added to each
 /// strand's rest shape and carried by `head`. `offsets`, `prevOffsets` [G x P] from
 /// headSpaceOffsets of the guides (prevOffsets = offsets when there is no previous frame).
+/// `into`: storage to fill and return (a frame buffer the caller is done with; its contents do
+/// not matter), sparing the allocation and first-touch page faults of a fresh one.
 std::vector<Vec3f> mixStrands(const BoundStrands& dense, const SrStrandFeatures& f, const std::vector<float>& weights,
                               const std::vector<Vec3f>& offsets, const std::vector<Vec3f>& prevOffsets,
-                              const RigidTransform& head);
+                              const RigidTransform& head, std::vector<Vec3f> into = {});
 
 }  // namespace hairsr

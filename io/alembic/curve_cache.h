@@ -84,6 +84,10 @@ struct CurveCacheOptions {
     /// bytes but for the modification times HDF5 stamps into its object headers). false:
     /// every write through the page cache (a file read back at once is then still in memory).
     bool bypassPageCache = true;
+    /// Every writeFrame() passes velocities (a bake computes them): the writer then keeps no copy
+    /// of the previous frame for a backward difference (tens of megabytes, copied every frame),
+    /// and a frame without velocities is a ValueError.
+    bool velocitiesGiven = false;
     /// Scene units, metres per unit (> 0, finite): recorded as archive metadata
     /// `hairsr_metres_per_unit` and as the user property `.geom/.userProperties/
     /// metres_per_unit` (float64) of the curves.

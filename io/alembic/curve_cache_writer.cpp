@@ -364,6 +364,9 @@ void CurveCacheWriter::writeFrame(const Vec3f* positions, const Vec3f* velocitie
         m.checkFinite(positions, "position");
         if (velocities) {
             m.checkFinite(velocities, "velocity");
+        } else if (m.opt.velocitiesGiven) {
+            throw ValueError(m.file + ": frame " + std::to_string(m.opt.firstFrame + m.frames) +
+                             ": velocities are null (CurveCacheOptions::velocitiesGiven promises them)");
         } else {
             m.velocities.resize(m.points);
             if (m.frames == 0 || m.previous.size() != m.points) {
@@ -420,7 +423,7 @@ void CurveCacheWriter::writeFrame(const Vec3f* positions, const Vec3f* velocitie
         m.failed = true;
         throw;
     }
-    if (m.points > 0) m.previous.assign(positions, positions + m.points);
+    if (m.points > 0 && !m.opt.velocitiesGiven) m.previous.assign(positions, positions + m.points);
     ++m.frames;
 }
 

@@ -3,6 +3,7 @@
 // frame loop, and an unfinished cache is never left behind.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
@@ -174,4 +175,28 @@ TEST(FrameWriterThread, ThroughTheCacheWriterTheFileReadsBack) {
     ASSERT_EQ(p.size(), 12u);
     EXPECT_EQ(p[0].x, 4.0f);
     fs::remove_all(dir);
+}
+
+TEST(FrameWriterThread, WrittenFramesBuffersComeBackForTheNextFrames) {
+    // A written frame's positions and velocities are handed back (spareBuffer()), at most two
+    // at a time: a bake fills them instead of allocating a buffer per frame.
+    FrameWriterThread w([](const FrameWriterThread::Frame&) {});
+    EXPECT_TRUE(w.spareBuffer().empty());  // nothing written yet
+    std::vector<const Vec3f*> given;
+    for (int i = 0; i < 3; ++i) {
+        FrameWriterThread::Frame f = frameOf(float(i), 1000);
+        f.velocities.assign(1000, Vec3f(1, 0, 0));
+        given.push_back(f.positions.data());
+        given.push_back(f.velocities.data());
+        w.push(std::move(f));
+    }
+    w.finish();
+    std::vector<std::vector<Vec3f>> back;
+    for (std::vector<Vec3f> b = w.spareBuffer(); !b.empty(); b = w.spareBuffer()) back.push_back(std::move(b));
+    ASSERT_EQ(back.size(), 2u);
+    for (const auto& b : back) {
+        EXPECT_EQ(b.size(), 1000u);  // as the frame left it
+        EXPECT_NE(std::find(given.begin(), given.end(), b.data()), given.end()) << "a buffer of a written frame";
+    }
+    EXPECT_NE(back[0].data(), back[1].data());
 }

@@ -249,6 +249,36 @@ TEST(CurveCacheWriter, NonFiniteInputNamesFrameStrandAndPoint) {
     EXPECT_EQ(CurveCacheReader(dir / "nan.abc").info().frames, 2);
 }
 
+TEST(CurveCacheWriter, GivenVelocitiesKeepNoPreviousFrameAndAreRequired) {
+    // velocitiesGiven (a bake): no copy of the frame before is kept, the velocities are stored as
+    // given, and a frame without them is a ValueError that leaves the writer usable.
+    ScratchDir dir;
+    CurveCacheOptions o;
+    o.velocitiesGiven = true;
+    o.firstFrame = 3;
+    CurveCacheWriter w(dir / "given.abc", {4, 5}, {}, o);
+    std::vector<Vec3f> p(9, Vec3f(1, 2, 3)), v(9, Vec3f(0.5f, 0, 0));
+    w.writeFrame(p.data(), v.data());
+    p[4].x = 7;
+    w.writeFrame(p.data(), v.data());
+    EXPECT_EQ(w.bufferedBytes(), 0u);
+    try {
+        w.writeFrame(p.data());
+        FAIL() << "no error";
+    } catch (const ValueError& e) {
+        EXPECT_NE(std::string(e.what()).find("frame 5"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("velocities"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(w.framesWritten(), 2);
+    w.finish();
+    CurveCacheReader r(dir / "given.abc");
+    std::vector<Vec3f> q, qv;
+    r.readPositions(1, q);
+    r.readVelocities(1, qv);
+    EXPECT_EQ(q, p);
+    EXPECT_EQ(qv, v);
+}
+
 TEST(CurveCacheWriter, RejectsBadArguments) {
     ScratchDir dir;
     const auto f = dir / "bad.abc";
