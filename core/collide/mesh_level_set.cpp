@@ -120,8 +120,9 @@ namespace {
 /// Above this many voxels the level set is queried in the sparse tree only (no dense copy).
 constexpr int64_t kMaxDenseVoxels = int64_t(32) << 20;  // 128 MiB of floats
 /// Cells per side of the dense copy's blocks with a lower bound (DenseLevelSet::blockMin): a head
-/// at 1/160 of its size has about 40^3 of them, 256 KiB, which stay in the cache.
-constexpr int kBlockCellsLog2 = 2;  // 4 cells
+/// at 1/160 of its size has about 80^3 of them at 2 cells a side, 2 MiB (4 cells: 256 KiB; 2
+/// cells gave the 100k bench scene's post-process 3 ms/frame of its 80, docs/benchmarks.md).
+constexpr int kBlockCellsLog2 = 1;  // 2 cells
 
 class MeshLevelSetCollider : public Collider {
 public:

@@ -538,6 +538,12 @@ __attribute__((target("avx2"))) void StrandFront<Sdf>::placeGroupAvx2(int g) {
     // Lanes with and without rest lengths never mix in one pass (all or none have them).
     V tx, ty, tz;
     loadPoints(mPts + l0, mI + l0, tx, ty, tz);
+    // The lanes' strands lie apart in memory (spatial order): ask for their next samples' cache
+    // lines now, as no hardware prefetcher follows 64 strands at once.
+    for (int k = 0; k < 4; ++k) {
+        _mm_prefetch(reinterpret_cast<const char*>(mPts[l0 + k] + mI[l0 + k] + 8), _MM_HINT_T0);
+        if (mRestAll) _mm_prefetch(reinterpret_cast<const char*>(mRest[l0 + k] + mI[l0 + k] + 16), _MM_HINT_T0);
+    }
     const V px = _mm256_load_pd(mParX + l0), py = _mm256_load_pd(mParY + l0), pz = _mm256_load_pd(mParZ + l0);
     V len, ox, oy, oz;
     if (mRestAll) {
