@@ -53,16 +53,17 @@ public:
     /// the smallest, as ColliderSet::signedDistance() has it; -1 for an empty set).
     double operator()(const Vec3d& p, Vec3d* normal, int* which) const { return nearest(p, normal, which); }
 
-    /// The most points batch() and lowerBounds() take in one call.
+    /// The solver's batch: one pack's lanes (batch() and lowerBounds() take any number of points;
+    /// the post-process sends up to 64).
     static constexpr size_t kBatch = 8;
-    /// `d[k]` = operator()(p[k], normals ? &normals[k] : nullptr) for k < n (n <= kBatch), bit
+    /// `d[k]` = operator()(p[k], normals ? &normals[k] : nullptr) for k < n, bit
     /// for bit: the same operations in the same order, four points at a time in AVX2 registers
     /// where the processor has them (no fused multiply-add, so every rounding is the scalar
     /// one's). A point that needs what the vector path does not do (a voxel the dense copy
     /// lacks, a flat gradient, a collider asked through its class) is answered by operator().
     /// `which`, when non-null, gets each point's collider as operator()(p, normal, which) has it.
     void batch(const Vec3d* p, size_t n, double* d, Vec3d* normals, int* which = nullptr) const;
-    /// `out[k]` = lowerBound(p[k]) for k < n (n <= kBatch), bit for bit, as batch().
+    /// `out[k]` = lowerBound(p[k]) for k < n, bit for bit, as batch().
     void lowerBounds(const Vec3d* p, size_t n, double* out) const;
     /// Whether batch() and lowerBounds() use AVX2 on this processor.
     static bool vectorized();
