@@ -258,7 +258,8 @@ BakeStats BakeJob::run(FrameSink& sink, Progress* progress) {
                     return;
                 }
                 std::vector<Vec3f> p = frames.make(f, guidePositions, &ds, progress,
-                                                   havePreviousGuides ? &previousGuides : nullptr, writer.spareBuffer());
+                                                   havePreviousGuides ? &previousGuides : nullptr,
+                                                   frames.fillsBuffer() ? writer.spareBuffer() : std::vector<Vec3f>());
                 previousGuides = guidePositions;
                 havePreviousGuides = true;
                 // Velocities into a buffer the writer is done with, and this frame kept for the

@@ -42,6 +42,9 @@ public:
     std::vector<Vec3f> make(int frame, const std::vector<Vec3f>& guidePositions,
                             DenseFrameStats* stats = nullptr, Progress* progress = nullptr,
                             const std::vector<Vec3f>* previousGuides = nullptr, std::vector<Vec3f> buffer = {});
+    /// Whether make() fills the `buffer` it is given (the per-strand SR stage); the other methods
+    /// allocate their own frame, so a caller keeps its buffer for something else.
+    bool fillsBuffer() const { return mMethod == Method::Sr && mSr.makesStrands(); }
     /// The post-process of this method (length projection, collisions posed at `frame`) applied
     /// to dense positions [dense x samples] made elsewhere; make() ends with it.
     std::vector<Vec3f> postProcessed(int frame, std::vector<Vec3f> dense, DenseFrameStats* stats = nullptr,

@@ -5,7 +5,6 @@
 #include <atomic>
 #include <cmath>
 #include <string>
-#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -165,7 +164,7 @@ template <>
 struct Ask<ColliderQuery> {
     static constexpr bool kLowerBound = true;
     static void lowerBounds(const ColliderQuery& q, const Vec3d* p, size_t n, double* out) { q.lowerBounds(p, n, out); }
-    /// The distance at each point and, where it is below `margin` (or `k[j] > 0`), the normal.
+    /// The distance and the normal at each point (the normal comes from the same corner values).
     static void distances(const ColliderQuery& q, const Vec3d* p, const int*, size_t n, double, double* d,
                           Vec3d* normal) {
         q.batch(p, n, d, normal);
@@ -200,17 +199,9 @@ struct Ask<SignedDistance> {
 
 std::atomic<bool> gVectorOn{true};  // setPostProcessVectorized()
 
-bool haveAvx2() {
-#if HAIRSR_FRONT_AVX2
-    static const bool yes = __builtin_cpu_supports("avx2");
-    return yes;
-#else
-    return false;
-#endif
-}
-
 /// The AVX2 path of StrandFront, where the processor has it and it is on.
-bool frontVectorized() { return haveAvx2() && gVectorOn.load(std::memory_order_relaxed); }
+/// (The processor check is ColliderQuery's: the same AVX2 the batched queries use.)
+bool frontVectorized() { return ColliderQuery::vectorized() && gVectorOn.load(std::memory_order_relaxed); }
 
 /// Up to kFront strands walked root to tip together: follow-the-leader, with collision handling
 /// per particle when there is a signed distance. A strand's samples depend on each other (each
